@@ -44,12 +44,10 @@ fn dcp_all(eng: &GafEngine, p: C64, pmax: Option<f64>) -> Mat<C64> {
     Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] * 2.0)
 }
 
-/// Spanwise stations (fractions of the semispan) with strip widths bounded in units of b: width
-/// `w0` at the root growing by 1.2 per strip, `w0 / 2` at the tip growing by 1.3, both capped at
-/// `wmax`. The unsteady factor is held constant over a panel (seed Eq. 5), which needs panel
-/// sizes small against U/|s|: a fixed number of sine-spaced strips makes the root strip grow with
-/// AR and the midspan result then drifts away from 2D (see docs/theodorsen.md).
-fn stations(semispan: f64, w0: f64, wmax: f64) -> Vec<f64> {
+/// Spanwise stations (fractions of the semispan): graded strips, width `w0` at the root growing
+/// by 1.2 per strip, `w0 / 2` at the tip growing by 1.3, both capped at `wmax` (b). Used by
+/// `strip_width_study` to show why such meshes miss the 2D limit (docs/theodorsen.md).
+fn stations_graded(semispan: f64, w0: f64, wmax: f64) -> Vec<f64> {
     let grow = |w: f64, r: f64, upto: f64| {
         let mut out = vec![0.0];
         let mut w = w;
@@ -74,11 +72,31 @@ fn stations(semispan: f64, w0: f64, wmax: f64) -> Vec<f64> {
     y.iter().map(|v| v / semispan).collect()
 }
 
+/// Spanwise stations (fractions of the semispan): uniform strips of width `w` (b) out to `d` from
+/// the root, then growing by 1.2 per strip up to `wmax`. The unsteady factor is held constant
+/// over a panel (seed Eq. 5); its error is first order in the width of every strip within a few
+/// chords of the receiver, not only the receiver's own (docs/theodorsen.md, `strip_width_study`).
+fn stations(semispan: f64, w: f64, d: f64, wmax: f64) -> Vec<f64> {
+    let mut y = vec![0.0];
+    let mut step = w;
+    while *y.last().unwrap() + step < semispan - 1e-9 {
+        let next = *y.last().unwrap() + step;
+        y.push(next);
+        if next >= d - 1e-9 {
+            step = (step * 1.2).min(wmax);
+        }
+    }
+    if semispan - y[y.len() - 1] < 0.5 * w && y.len() > 1 {
+        y.pop();
+    }
+    y.push(semispan);
+    y.iter().map(|v| v / semispan).collect()
+}
+
 /// Rectangular wing of chord 2 (semichord b = 1) and aspect ratio `ar`, half wing modelled
-/// (symmetry plane y = 0), M = 0; `nchord` uniform chordwise panels, spanwise `stations`.
-/// Modes: plunge (z = 1) and pitch about the quarter chord.
-fn wing(ar: f64, nchord: usize, w0: f64) -> GafEngine {
-    let st = stations(ar, w0, 4.0);
+/// (symmetry plane y = 0), M = 0; `nchord` uniform chordwise panels, spanwise `stations`
+/// (fractions of the semispan). Modes: plunge (z = 1) and pitch about the quarter chord.
+fn wing(ar: f64, nchord: usize, st: Vec<f64>) -> GafEngine {
     let text = format!(
         r#"{{"name": "rect-ar{ar}", "flow": {{"mach": 0.0, "ref_length": 1.0}},
         "symmetry": "symmetric", "surfaces": [{{"name": "wing", "kind": "wing", "segments": [{{
@@ -105,22 +123,17 @@ fn root_strip_lift(eng: &GafEngine, dcp: &Mat<C64>) -> [C64; 2] {
     out
 }
 
-/// Issue 3 asks for the extrapolation to be within 2 % of Theodorsen. Measured at this paneling:
-/// 2.0 to 3.6 % (docs/theodorsen.md): the 3D difference is gone by AR 40 (AR 40 and 80 agree to
-/// 0.1 %), what remains is the panel method's own 2D error at this panel size (chordwise for the
-/// pitch mode, the midspan strip width for both; see the study there). The test holds that floor
-/// at 4 % and checks the approach: the difference falls from AR 10 to 20 and AR 40 -> 80 changes
-/// the section lift by less than 0.2 %.
-const TOL_EXTRAPOLATED: f64 = 0.04;
+/// Issue 3: the extrapolation to infinite span within 2 % of Theodorsen. Mesh: 12 uniform
+/// chordwise panels, uniform 0.125 b strips out to 10 b from midspan, then growing (`stations`).
+/// Graded strips (fine only at midspan) level off at 2-3.6 % instead: `strip_width_study`.
+const TOL_EXTRAPOLATED: f64 = 0.02;
 
-/// 14 s in release (it was several minutes, and ignored, before `influence::linalg_pool`). A cap
-/// of 1 b instead of 4 b on the outer strip widths was tried: the worst extrapolated difference
-/// moves from 3.62 to 3.54 % (plunge at 0.5i 2.29 -> 2.12 %), so the cap is not the cause.
+/// Through the Kbar tables (table vs direct <= 1.2e-6, tests/gaf_identities.rs); ~30 s in release.
 #[test]
 fn large_aspect_ratio_approaches_theodorsen() {
     let pts = [C64::new(0.0, 0.3), C64::new(-0.1, 0.3), C64::new(0.0, 0.5)];
     let ars = [10.0, 20.0, 40.0, 80.0];
-    let nchord = 6;
+    let nchord = 12;
     let sec = TypicalSection {
         b: 1.0,
         a: -0.5,
@@ -132,10 +145,10 @@ fn large_aspect_ratio_approaches_theodorsen() {
     let mut res = vec![vec![[C64::new(0.0, 0.0); 2]; pts.len()]; ars.len()];
     for (ia, &ar) in ars.iter().enumerate() {
         let t0 = std::time::Instant::now();
-        let eng = wing(ar, nchord, 0.1);
+        let eng = wing(ar, nchord, stations(ar, 0.125, 10.0, 4.0));
         let nstrip = eng.mesh.strips.len();
         for (ip, &p) in pts.iter().enumerate() {
-            res[ia][ip] = root_strip_lift(&eng, &dcp_all(&eng, p, None));
+            res[ia][ip] = root_strip_lift(&eng, &dcp_all(&eng, p, Some(p.norm())));
         }
         println!(
             "AR {ar}: {nstrip} strips, {} panels, {:.1} s",
@@ -145,9 +158,9 @@ fn large_aspect_ratio_approaches_theodorsen() {
     }
     let mut md = String::from(
         "# Large aspect ratio against Theodorsen (issue 3)\n\n\
-         Rectangular wings of chord 2 (b = 1), M = 0, half wing with symmetry plane, 6 chordwise \
-         (uniform) panels; spanwise strips of width 0.1 b at the root growing by 1.2 per strip, \
-         0.05 b at the tip growing by 1.3, capped at 4 b; direct kernel evaluation. Lift per \
+         Rectangular wings of chord 2 (b = 1), M = 0, half wing with symmetry plane, 12 \
+         chordwise (uniform) panels; spanwise strips 0.125 b wide out to 10 b from midspan, then \
+         growing by 1.2 per strip up to 4 b; Kbar tables. Lift per \
          unit span of the root strip (midspan of the whole wing), per unit dynamic pressure, for \
          plunge h = 1 and pitch (unit nose-up angle) about the quarter chord, against the 2D \
          result: row 1 of the typical-section Q (Theodorsen's C(p) = K1/(K0 + K1), Laplace form, \
@@ -226,20 +239,11 @@ fn large_aspect_ratio_approaches_theodorsen() {
     }
     md.push_str(&format!(
         "\nWorst extrapolated difference {:.2} % (test `large_aspect_ratio_approaches_theodorsen`, \
-         issue 3 asks for 2 %: **not met at this paneling**; the test holds the measured floor at \
-         4 %, checks that the difference falls from AR 10 to 20 and that AR 40 and 80 agree within \
-         0.2 %: the 3D part of the difference is gone, the rest is the panel method's 2D error at \
-         this panel size).\n\n\
+         2 % asked by issue 3; the test also checks that the difference falls from AR 10 to 20 \
+         and that AR 40 and 80 agree within 0.2 %).\n\n\
          ![relative difference](theodorsen.svg)\n\n\
-         Diagnosis of earlier settings (plunge, p = 0.3i): with a fixed 8 x 24 sine-spaced mesh \
-         the difference grew with AR (5.1, 7.9, 15.9, 28.1 % at AR 10, 20, 40, 80) because the \
-         root strip widens with the span (0.65 b to 5.2 b) while the unsteady factor is held \
-         constant over each panel (seed Eq. 5), which needs panel sizes small against U/|s|; \
-         with the root strip fixed at 0.4 b the difference fell with AR but levelled at 3.0 % \
-         (4.5, 3.3, 3.1, 3.05 %); at AR 40 a 0.2 b root strip gave 2.3 % (pitch 3.0 %) while 16 \
-         instead of 8 chordwise panels changed it by only 0.07 % (test `chordwise_study`, \
-         ignored by default). The remaining difference is therefore the spanwise size of the \
-         panels at midspan, not the chordwise paneling.\n",
+         Why the mesh matters, and why an earlier version of this test levelled off at 2-3.6 %: \
+         [theodorsen_strips.md](theodorsen_strips.md).\n",
         100.0 * worst_ext
     ));
     save_doc("theodorsen.md", &md);
@@ -329,27 +333,94 @@ fn q_converges_with_paneling() {
     save_doc("convergence.md", &md);
 }
 
-/// Chordwise and root-strip convergence of the 2D-like midspan lift (AR 40, p = 0.3i):
-///   cargo test --release --test q_validation chordwise -- --ignored --nocapture
+const STRIP_READING: &str = "\nReading: refining the midspan strip and the chord of a graded mesh (first three rows) does not converge to 2D: the difference levels off at 1.5-1.7 %, and the same meshes give the same figure at AR 40, 80 and 160, so it is not the 3D part. What it depends on is the width of the strips *around* midspan: narrowing the cap of a graded mesh (rows 4-6), or uniform strips (rows 7-9: 2.52, 1.14, 0.53 % for w = 0.5, 0.25, 0.125, i.e. first order in w), bring it down. Uniform strips are needed out to about 10 b (5 chords) from the station; beyond that they may grow (rows 10-12 against row 9). The remaining pitch difference is first order in the chordwise panel size (last row: 24 instead of 12 chordwise panels). The reason is the seed's Eq. 5: the unsteady factor is held at its load-point value over each panel, and near the receiver it has a term linear in the distance, |s| r f1(theta) (src/kernel/table.rs), so every panel within a few chords contributes an error of order |s| times its own width, not only the receiver's panel. PanelAero (doublet lattice) on the graded meshes of rows 1-2 at AR 160 also stays 1.1-1.2 % from Theodorsen at k = 0.3, so the effect is not peculiar to splane's kernel. Practical rule from these rows: the plunge difference is about 10-15 % of |p| w / b (w the strip width around the station), so |p| w / b of 0.05 or less keeps it below 1 %.\n";
+
+/// Spanwise-paneling study behind the Theodorsen test's mesh (docs/theodorsen_strips.md):
+///   SPLANE_WRITE_DOCS=1 cargo test --release --test q_validation strip_width -- --ignored --nocapture
+/// ~3 min in release.
 #[test]
 #[ignore]
-fn chordwise_study() {
+fn strip_width_study() {
     let sec = TypicalSection {
         b: 1.0,
         a: -0.5,
         lag: Lag::Theodorsen,
     };
-    let p = C64::new(0.0, 0.3);
-    let e = sec.q(p).unwrap();
-    for (nc, w0) in [(4, 0.4), (8, 0.4), (16, 0.4), (8, 0.2)] {
-        let eng = wing(40.0, nc, w0);
-        let l = root_strip_lift(&eng, &dcp_all(&eng, p, None));
-        println!(
-            "nchord {nc} w0 {w0}: plunge {:.4} ({:.2} %), pitch {:.4} ({:.2} %)",
-            l[0],
-            100.0 * (l[0] - e[(0, 0)]).norm() / e[(0, 0)].norm(),
-            l[1],
-            100.0 * (l[1] - e[(0, 1)]).norm() / e[(0, 1)].norm()
-        );
+    let pts = [C64::new(0.0, 0.3), C64::new(0.0, 0.5)];
+    let e: Vec<DMatrix<C64>> = pts.iter().map(|&p| sec.q(p).unwrap()).collect();
+    type Mesh = (&'static str, f64, usize, Vec<f64>);
+    let mut rows: Vec<Mesh> = vec![];
+    for (w0, cap) in [
+        (0.1, 4.0),
+        (0.05, 4.0),
+        (0.025, 4.0),
+        (0.05, 1.0),
+        (0.05, 0.5),
+        (0.05, 0.25),
+    ] {
+        let nc = if w0 < 0.03 {
+            24
+        } else if w0 < 0.08 {
+            12
+        } else {
+            6
+        };
+        let st = stations_graded(40.0, w0, cap);
+        rows.push(("graded", w0, nc, st));
     }
+    for (w, d) in [
+        (0.5, 40.0),
+        (0.25, 40.0),
+        (0.125, 40.0),
+        (0.125, 2.0),
+        (0.125, 5.0),
+        (0.125, 10.0),
+    ] {
+        rows.push(("uniform", w, 12, stations(40.0, w, d, 4.0)));
+    }
+    rows.push(("uniform", 0.125, 24, stations(40.0, 0.125, 10.0, 4.0)));
+    let mut md = String::from(
+        "# Spanwise paneling and the 2D limit (issue 3, Theodorsen check)\n\n\
+         Rectangular wing AR 40 (chord 2, b = 1, M = 0, half wing), lift per unit span of the \
+         midspan strip against Theodorsen (relative difference |L - L_2D| / |L_2D|), Kbar \
+         tables. `graded`: root strip w0 growing by 1.2 per strip to a cap (the tip side \
+         w0/2 growing by 1.3); `uniform`: strips of width w out to d from midspan, then growing \
+         by 1.2 to 4 b. (The 3D part at AR 40 is small: AR 40, 80 and 160 differ by < 0.05 % \
+         on the graded meshes.)\n\n\
+         | strips | w0 or w (b) | widest strip / uniform out to (b) | nchord | N | plunge 0.3i | pitch 0.3i | plunge 0.5i | pitch 0.5i |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (kind, w, nc, st) in rows {
+        let y: Vec<f64> = st.iter().map(|v| v * 40.0).collect();
+        let widths: Vec<f64> = y.windows(2).map(|p| p[1] - p[0]).collect();
+        let cap = widths.iter().cloned().fold(0.0, f64::max);
+        let d = y
+            .windows(2)
+            .find(|p| p[1] - p[0] > w * 1.01)
+            .map(|p| p[0])
+            .unwrap_or(40.0);
+        let eng = wing(40.0, nc, st);
+        let mut cells = vec![];
+        for (ip, &p) in pts.iter().enumerate() {
+            let l = root_strip_lift(&eng, &dcp_all(&eng, p, Some(p.norm())));
+            for j in 0..2 {
+                let r = (l[j] - e[ip][(0, j)]).norm() / e[ip][(0, j)].norm();
+                cells.push(format!("{:.2} %", 100.0 * r));
+            }
+        }
+        let line = format!(
+            "| {kind} | {w} | {} | {nc} | {} | {} |\n",
+            if kind == "graded" {
+                format!("widest {cap:.2}")
+            } else {
+                format!("to {d:.1}")
+            },
+            eng.mesh.panels.len(),
+            cells.join(" | ")
+        );
+        print!("{line}");
+        md.push_str(&line);
+    }
+    md.push_str(STRIP_READING);
+    save_doc("theodorsen_strips.md", &md);
 }

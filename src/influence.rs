@@ -159,7 +159,9 @@ impl SteadyAic {
                 let l = g.load[j];
                 let x = xc[0] - l[0];
                 let (dy, dz) = (xc[1] - l[1], xc[2] - l[2]);
-                let xi = dy.hypot(dz);
+                // sqrt, not hypot: no overflow risk at panel distances, and libm's hypot was
+                // ~5 % of the assembly profile
+                let xi = (dy * dy + dz * dz).sqrt();
                 let KbarValue { k, dk_dxi } = factor.eval(x, xi, sbar, self.mach)?;
                 // D = n . grad Kbar_p = (n . xi_hat) dKbar/dxi (seed Eq. 4)
                 let d = if xi > 1e-12 {

@@ -114,6 +114,9 @@ pub struct GafEngine {
     reserve: std::sync::atomic::AtomicU64,
 }
 
+/// `GafEngine::resolution` above which `resolution_note` speaks (about 1 % error).
+pub const RESOLUTION_NOTE: f64 = 0.1;
+
 /// The panel-method Q source of a case (the name other modules use).
 pub type CaseQ = GafEngine;
 
@@ -136,6 +139,44 @@ impl GafEngine {
 
     pub fn b(&self) -> f64 {
         self.case.flow.ref_length
+    }
+
+    /// Paneling check for Q up to |p| = `pmax`: the largest |p| d / b over the panels, d the
+    /// larger of a panel's chord and width, with the panel's index. The unsteady factor is held
+    /// at its load-point value over each panel (seed Eq. 5); measured on large-aspect-ratio
+    /// wings against Theodorsen, the resulting error is first order in d and about 10-15 % of
+    /// |p| d / b, and it comes from every panel within a few chords of a receiver, not only
+    /// the receiver's own (docs/theodorsen_strips.md).
+    pub fn resolution(&self, pmax: f64) -> (f64, usize) {
+        let b = self.b();
+        self.mesh
+            .panels
+            .iter()
+            .enumerate()
+            .map(|(k, pn)| (pmax.abs() * pn.chord.max(pn.width) / b, k))
+            .fold(
+                (0.0, 0),
+                |a, v| if v.0 > a.0 * (1.0 + 1e-9) { v } else { a },
+            )
+    }
+
+    /// A note for users when `resolution(pmax)` exceeds RESOLUTION_NOTE, else None.
+    pub fn resolution_note(&self, pmax: f64) -> Option<String> {
+        let (r, k) = self.resolution(pmax);
+        if r <= RESOLUTION_NOTE {
+            return None;
+        }
+        let pn = &self.mesh.panels[k];
+        let surf = &self.mesh.surfaces[pn.surface].name;
+        Some(format!(
+            "note: at |p| = {pmax} the panels are coarse for the unsteady factor: surface \
+             '{surf}', strip {}, chordwise panel {} has |p| max(chord, width) / b = {r:.2}; \
+             Eq. 5's error is about 10-15 % of this figure (docs/theodorsen_strips.md). For \
+             errors near 1 % keep it below {RESOLUTION_NOTE} (finer spanwise and chordwise \
+             stations, within a few chords of where Q matters).",
+            pn.strip - self.mesh.surfaces[pn.surface].strips.start,
+            pn.ichord
+        ))
     }
 
     /// Refuse points the kernel cannot take: the subsonic branch cut and non-finite p.

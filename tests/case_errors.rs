@@ -110,3 +110,24 @@ fn help_on_every_subcommand() {
         );
     }
 }
+
+/// `splane gaf` notes (on stderr, exit code 0) when the panels are coarse for the unsteady
+/// factor at the largest |p| asked (GafEngine::resolution), and stays quiet otherwise.
+#[test]
+fn gaf_notes_coarse_panels() {
+    with_case(&good("0.5", "1.0"), |p| {
+        let out = std::env::temp_dir().join(format!("splane-note-{}.json", std::process::id()));
+        let o = out.to_str().unwrap();
+        // widest panel: width 2/3 = 1.33 b, so |p| max(chord, width) / b = 0.67 at |p| = 0.5
+        let (code, err) = splane(&["gaf", p, "--p", "0,0.5", "--out", o]);
+        assert_eq!(code, 0, "{err}");
+        assert!(
+            err.contains("coarse") && err.contains("'wing'") && err.contains("= 0.67"),
+            "{err}"
+        );
+        let (code, err) = splane(&["gaf", p, "--p", "0,0.05", "--out", o]);
+        assert_eq!(code, 0, "{err}");
+        assert!(!err.contains("coarse"), "{err}");
+        let _ = std::fs::remove_file(&out);
+    });
+}

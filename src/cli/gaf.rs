@@ -73,6 +73,14 @@ pub fn run(args: &Args) -> Result<()> {
     for p in rays.iter().flat_map(|r| r.2.iter()).chain(&single) {
         eng.check_point(*p)?;
     }
+    let pmax = rays
+        .iter()
+        .flat_map(|r| r.2.iter())
+        .chain(&single)
+        .fold(0.0f64, |a, p| a.max(p.norm()));
+    if let Some(note) = eng.resolution_note(pmax) {
+        eprintln!("{note}");
+    }
     let total = single.len() + rays.iter().map(|r| r.2.len()).sum::<usize>();
     let pb = super::common::progress(total as u64, "Q(p)");
     let mut points = vec![];

@@ -170,6 +170,15 @@ fn gaf_step(
         t.elapsed().as_secs_f64()
     ));
     println!("  {}", rep.lines.last().unwrap());
+    let (r, _) = eng.resolution(args.pmax);
+    rep.lines.push(format!(
+        "paneling for the unsteady factor (seed Eq. 5): max |p| d / b = {r:.2} at |p| = {} \
+         (error about 10-15 % of it; at most {} for about 1 %, README 'Paneling for unsteady \
+         work')",
+        args.pmax,
+        splane::gaf::RESOLUTION_NOTE
+    ));
+    println!("  {}", rep.lines.last().unwrap());
     Ok(g)
 }
 

@@ -46,7 +46,7 @@ fn dcp_all(eng: &GafEngine, p: C64, pmax: Option<f64>) -> Mat<C64> {
 
 /// Spanwise stations (fractions of the semispan): graded strips, width `w0` at the root growing
 /// by 1.2 per strip, `w0 / 2` at the tip growing by 1.3, both capped at `wmax` (b). Used by
-/// `strip_width_study` to show why such meshes miss the 2D limit (docs/theodorsen.md).
+/// `strip_width_study` to show why such meshes miss the 2D limit (docs/theodorsen_strips.md).
 fn stations_graded(semispan: f64, w0: f64, wmax: f64) -> Vec<f64> {
     let grow = |w: f64, r: f64, upto: f64| {
         let mut out = vec![0.0];
@@ -348,7 +348,8 @@ fn strip_width_study() {
     };
     let pts = [C64::new(0.0, 0.3), C64::new(0.0, 0.5)];
     let e: Vec<DMatrix<C64>> = pts.iter().map(|&p| sec.q(p).unwrap()).collect();
-    type Mesh = (&'static str, f64, usize, Vec<f64>);
+    // (kind, w0 or w, uniform out to d (None: graded), nchord, stations)
+    type Mesh = (&'static str, f64, Option<f64>, usize, Vec<f64>);
     let mut rows: Vec<Mesh> = vec![];
     for (w0, cap) in [
         (0.1, 4.0),
@@ -366,7 +367,7 @@ fn strip_width_study() {
             6
         };
         let st = stations_graded(40.0, w0, cap);
-        rows.push(("graded", w0, nc, st));
+        rows.push(("graded", w0, None, nc, st));
     }
     for (w, d) in [
         (0.5, 40.0),
@@ -376,9 +377,15 @@ fn strip_width_study() {
         (0.125, 5.0),
         (0.125, 10.0),
     ] {
-        rows.push(("uniform", w, 12, stations(40.0, w, d, 4.0)));
+        rows.push(("uniform", w, Some(d), 12, stations(40.0, w, d, 4.0)));
     }
-    rows.push(("uniform", 0.125, 24, stations(40.0, 0.125, 10.0, 4.0)));
+    rows.push((
+        "uniform",
+        0.125,
+        Some(10.0),
+        24,
+        stations(40.0, 0.125, 10.0, 4.0),
+    ));
     let mut md = String::from(
         "# Spanwise paneling and the 2D limit (issue 3, Theodorsen check)\n\n\
          Rectangular wing AR 40 (chord 2, b = 1, M = 0, half wing), lift per unit span of the \
@@ -390,15 +397,18 @@ fn strip_width_study() {
          | strips | w0 or w (b) | widest strip / uniform out to (b) | nchord | N | plunge 0.3i | pitch 0.3i | plunge 0.5i | pitch 0.5i |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );
-    for (kind, w, nc, st) in rows {
-        let y: Vec<f64> = st.iter().map(|v| v * 40.0).collect();
-        let widths: Vec<f64> = y.windows(2).map(|p| p[1] - p[0]).collect();
-        let cap = widths.iter().cloned().fold(0.0, f64::max);
-        let d = y
-            .windows(2)
-            .find(|p| p[1] - p[0] > w * 1.01)
-            .map(|p| p[0])
-            .unwrap_or(40.0);
+    for (kind, w, d, nc, st) in rows {
+        // graded: the widest strip actually built (the tip side can exceed the cap)
+        let extent = match d {
+            Some(d) => format!("to {d:.1}"),
+            None => {
+                let widest = st
+                    .windows(2)
+                    .map(|p| 40.0 * (p[1] - p[0]))
+                    .fold(0.0, f64::max);
+                format!("widest {widest:.2}")
+            }
+        };
         let eng = wing(40.0, nc, st);
         let mut cells = vec![];
         for (ip, &p) in pts.iter().enumerate() {
@@ -409,12 +419,7 @@ fn strip_width_study() {
             }
         }
         let line = format!(
-            "| {kind} | {w} | {} | {nc} | {} | {} |\n",
-            if kind == "graded" {
-                format!("widest {cap:.2}")
-            } else {
-                format!("to {d:.1}")
-            },
+            "| {kind} | {w} | {extent} | {nc} | {} | {} |\n",
             eng.mesh.panels.len(),
             cells.join(" | ")
         );

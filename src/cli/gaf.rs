@@ -70,14 +70,11 @@ pub fn run(args: &Args) -> Result<()> {
         ));
     }
     let eng = GafEngine::from_case(&case)?;
+    let mut pmax = 0.0f64;
     for p in rays.iter().flat_map(|r| r.2.iter()).chain(&single) {
         eng.check_point(*p)?;
+        pmax = pmax.max(p.norm());
     }
-    let pmax = rays
-        .iter()
-        .flat_map(|r| r.2.iter())
-        .chain(&single)
-        .fold(0.0f64, |a, p| a.max(p.norm()));
     if let Some(note) = eng.resolution_note(pmax) {
         eprintln!("{note}");
     }

@@ -5,11 +5,13 @@
 //! Unsteady (seed Eq. 5): C(s) = sum over groups g of sign_g [Kbar_p C_0 + D C_p0], with
 //! Kbar_p and D = n . grad Kbar_p = (n . xi_hat) dKbar_p/dxi evaluated once per panel pair at the
 //! source panel's load point (centroid), xi from the load point to the receiver's control point.
+//! Solves (`solve`): single-precision LU with double-precision refinement, falling back to the
+//! double-precision LU.
 
 use faer::Mat;
 use rayon::prelude::*;
 
-use crate::error::{input, Result};
+use crate::error::Result;
 use crate::geometry::images::{source_strips, SourceStrip};
 use crate::geometry::Mesh;
 use crate::kernel::steady::strip_influence;
@@ -17,6 +19,12 @@ use crate::kernel::table::KbarTable;
 use crate::kernel::unsteady::{kbar, KbarValue};
 use crate::kernel::StripGeom;
 use crate::C64;
+
+mod solve;
+pub use solve::{
+    solve_complex, solve_complex_f64, solve_complex_rows, solve_complex_rows_f64, solve_real,
+    solve_real_f64, MIXED_MIN_N,
+};
 
 /// Steady matrices of one image group, row-major N x N (row = receiver, column = source panel).
 #[derive(Debug, Clone)]
@@ -118,16 +126,27 @@ impl SteadyAic {
     /// The steady AIC C(0) = sum_g sign_g C_0,g as a faer matrix.
     pub fn steady_matrix(&self) -> Mat<f64> {
         let n = self.n;
-        Mat::from_fn(n, n, |i, j| {
-            self.groups.iter().map(|g| g.sign * g.c0[i * n + j]).sum()
-        })
+        // sum the groups row-major (sequential), then one blocked transposed copy
+        let mut rows = vec![0.0; n * n];
+        for g in &self.groups {
+            for (r, c) in rows.iter_mut().zip(&g.c0) {
+                *r += g.sign * c;
+            }
+        }
+        faer::MatRef::from_column_major_slice(&rows, n, n)
+            .transpose()
+            .to_owned()
     }
 
     /// C(s) (seed Eq. 5) at s_bar = s / U.
     pub fn unsteady_matrix(&self, sbar: C64, factor: Factor) -> Result<Mat<C64>> {
         let n = self.n;
         let rows = self.unsteady_rows(sbar, factor)?;
-        Ok(Mat::from_fn(n, n, |i, j| rows[i * n + j]))
+        // row-major C read column-major is C^T; faer's copy of the transposed view is blocked
+        // (an element-wise strided copy cost as much as the assembly at N = 4000)
+        Ok(faer::MatRef::from_column_major_slice(&rows, n, n)
+            .transpose()
+            .to_owned())
     }
 
     /// C(s) row-major (row = receiver), assembled in parallel over receivers.
@@ -142,34 +161,81 @@ impl SteadyAic {
             }
             return Ok(rows);
         }
+        // every pair inside the table(s): interpolate without per-pair checks
+        let (x0, x1, ximax) = self.pair_ranges();
+        match factor {
+            Factor::Table(t) if t.covers((x0, x1), ximax, sbar) => {
+                let a = (sbar.re * sbar.re + sbar.im * sbar.im).sqrt(); // as KbarTable::eval
+                rows.par_chunks_mut(n)
+                    .enumerate()
+                    .for_each(|(i, row)| self.row_with(i, row, |x, xi| t.at(a, x, xi)));
+                return Ok(rows);
+            }
+            Factor::Fan {
+                tables,
+                weights,
+                sbar: sb,
+            } if tables.len() == weights.len()
+                && tables.len() == sb.len()
+                && tables
+                    .iter()
+                    .zip(sb.iter())
+                    .all(|(t, &s)| t.covers((x0, x1), ximax, s)) =>
+            {
+                let a: Vec<f64> = sb
+                    .iter()
+                    .map(|s| (s.re * s.re + s.im * s.im).sqrt())
+                    .collect();
+                let fan = |x: f64, xi: f64| {
+                    let mut v = KbarValue {
+                        k: C64::new(0.0, 0.0),
+                        dk_dxi: C64::new(0.0, 0.0),
+                    };
+                    for ((t, &w), &ak) in tables.iter().zip(weights.iter()).zip(a.iter()) {
+                        let u = t.at(ak, x, xi);
+                        v.k += u.k * w;
+                        v.dk_dxi += u.dk_dxi * w;
+                    }
+                    v
+                };
+                rows.par_chunks_mut(n)
+                    .enumerate()
+                    .for_each(|(i, row)| self.row_with(i, row, fan));
+                return Ok(rows);
+            }
+            _ => {}
+        }
         rows.par_chunks_mut(n)
             .enumerate()
             .try_for_each(|(i, row)| self.unsteady_row(i, sbar, &factor, row))?;
         Ok(rows)
     }
 
+    /// Row i of C(s) with Kbar_p and dKbar_p/dxi from `kb(X, xi)` (the checked path is
+    /// `unsteady_row`; the two share `pair_term`).
+    #[inline]
+    fn row_with<F: Fn(f64, f64) -> KbarValue>(&self, i: usize, row: &mut [C64], kb: F) {
+        let n = self.n;
+        let (xc, ni) = (self.ctrl[i], self.normal[i]);
+        for g in &self.groups {
+            let (c0, cp0) = (&g.c0[i * n..(i + 1) * n], &g.cp0[i * n..(i + 1) * n]);
+            for (j, r) in row.iter_mut().enumerate() {
+                let (x, xi, dy, dz) = separation(xc, g.load[j]);
+                *r += pair_term(kb(x, xi), xi, dy, dz, ni, c0[j], cp0[j]) * g.sign;
+            }
+        }
+    }
+
     /// Row i of C(s): receiver i against every source panel of every group.
     fn unsteady_row(&self, i: usize, sbar: C64, factor: &Factor, row: &mut [C64]) -> Result<()> {
         let n = self.n;
-        let xc = self.ctrl[i];
-        let ni = self.normal[i];
+        let (xc, ni) = (self.ctrl[i], self.normal[i]);
         for g in &self.groups {
             let (c0, cp0) = (&g.c0[i * n..(i + 1) * n], &g.cp0[i * n..(i + 1) * n]);
             for j in 0..n {
-                let l = g.load[j];
-                let x = xc[0] - l[0];
-                let (dy, dz) = (xc[1] - l[1], xc[2] - l[2]);
-                // sqrt, not hypot: no overflow risk at panel distances, and libm's hypot was
-                // ~5 % of the assembly profile
-                let xi = (dy * dy + dz * dz).sqrt();
-                let KbarValue { k, dk_dxi } = factor.eval(x, xi, sbar, self.mach)?;
-                // D = n . grad Kbar_p = (n . xi_hat) dKbar/dxi (seed Eq. 4)
-                let d = if xi > 1e-12 {
-                    dk_dxi * ((ni[1] * dy + ni[2] * dz) / xi)
-                } else {
-                    C64::new(0.0, 0.0)
-                };
-                row[j] += (k * c0[j] + d * cp0[j]) * g.sign;
+                let (x, xi, dy, dz) = separation(xc, g.load[j]);
+                let kb = factor.eval(x, xi, sbar, self.mach)?;
+                row[j] += pair_term(kb, xi, dy, dz, ni, c0[j], cp0[j]) * g.sign;
             }
         }
         Ok(())
@@ -213,6 +279,27 @@ impl SteadyAic {
         ximax = ximax.max((y1 - y0).hypot(z1 - z0));
         (xmin, xmax, ximax)
     }
+}
+
+/// X = x - x0, xi = |(dy, dz)| and (dy, dz) from load point `l` to control point `xc`.
+#[inline]
+fn separation(xc: [f64; 3], l: [f64; 3]) -> (f64, f64, f64, f64) {
+    let (dy, dz) = (xc[1] - l[1], xc[2] - l[2]);
+    // sqrt, not hypot: no overflow risk at panel distances, and libm's hypot was ~5 % of the
+    // assembly profile
+    (xc[0] - l[0], (dy * dy + dz * dz).sqrt(), dy, dz)
+}
+
+/// One element of C(s) (seed Eq. 5): Kbar_p C_0 + D C_p0 with D = n . grad Kbar_p =
+/// (n . xi_hat) dKbar_p/dxi (seed Eq. 4), receiver normal `ni`.
+#[inline]
+fn pair_term(kb: KbarValue, xi: f64, dy: f64, dz: f64, ni: [f64; 3], c0: f64, cp0: f64) -> C64 {
+    let d = if xi > 1e-12 {
+        kb.dk_dxi * ((ni[1] * dy + ni[2] * dz) / xi)
+    } else {
+        C64::new(0.0, 0.0)
+    };
+    kb.k * c0 + d * cp0
 }
 
 /// Steady C_0, C_p0 of one group of source strips at every receiver (row-major).
@@ -271,42 +358,4 @@ pub(crate) fn dedicated_pool(prefix: &'static str) -> rayon::ThreadPool {
         .build()
         .or_else(|_| rayon::ThreadPoolBuilder::new().num_threads(1).build())
         .expect("a thread pool")
-}
-
-/// Solve C X = W for several right-hand sides (faer partial-pivoting LU), C given row-major
-/// (its column-major reading is C^T, so the LU is taken of that view's transpose: no copy).
-pub fn solve_complex_rows(rows: &[C64], n: usize, w: &Mat<C64>) -> Result<Mat<C64>> {
-    use faer::linalg::solvers::Solve;
-    let ct = faer::MatRef::from_column_major_slice(rows, n, n);
-    let x = linalg_pool().install(|| ct.transpose().partial_piv_lu().solve(w));
-    if (0..x.nrows()).any(|i| (0..x.ncols()).any(|j| !x[(i, j)].is_finite())) {
-        return Err(input(
-            "the influence matrix is singular: check for coincident or overlapping panels",
-        ));
-    }
-    Ok(x)
-}
-
-/// Solve C X = W for several right-hand sides (faer partial-pivoting LU).
-pub fn solve_complex(c: Mat<C64>, w: &Mat<C64>) -> Result<Mat<C64>> {
-    use faer::linalg::solvers::Solve;
-    let x = linalg_pool().install(|| c.partial_piv_lu().solve(w));
-    if (0..x.nrows()).any(|i| (0..x.ncols()).any(|j| !x[(i, j)].is_finite())) {
-        return Err(input(
-            "the influence matrix is singular: check for coincident or overlapping panels",
-        ));
-    }
-    Ok(x)
-}
-
-/// Solve the real system C X = W.
-pub fn solve_real(c: Mat<f64>, w: &Mat<f64>) -> Result<Mat<f64>> {
-    use faer::linalg::solvers::Solve;
-    let x = linalg_pool().install(|| c.partial_piv_lu().solve(w));
-    if (0..x.nrows()).any(|i| (0..x.ncols()).any(|j| !x[(i, j)].is_finite())) {
-        return Err(input(
-            "the steady influence matrix is singular: check for coincident or overlapping panels",
-        ));
-    }
-    Ok(x)
 }

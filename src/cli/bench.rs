@@ -5,7 +5,9 @@ use std::time::Instant;
 use splane::error::{input, Result};
 use splane::gaf::GafEngine;
 use splane::geometry::{Case, Mesh};
-use splane::influence::{Factor, SteadyAic};
+use splane::influence::{
+    solve_complex_rows, solve_complex_rows_f64, solve_real_f64, Factor, SteadyAic,
+};
 use splane::C64;
 
 #[derive(clap::Args, Default, Debug)]
@@ -52,8 +54,18 @@ pub fn run(args: &Args) -> Result<()> {
         rayon::current_num_threads()
     );
     println!(
-        "{:>6} | {:>9} {:>9} {:>8} | {:>9} {:>9} {:>9} {:>9} | {:>9}",
-        "N", "st.assem", "st.solve", "sol/asm", "table", "C(s) asm", "LU+Q", "Q point", "Q/steady"
+        "{:>6} | {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} | {:>8} {:>8}",
+        "N",
+        "st.asm",
+        "st.LU64",
+        "st.solve",
+        "table",
+        "C(s)asm",
+        "LU64",
+        "solve",
+        "Q point",
+        "Q/st",
+        "Q/st 64"
     );
     for n in ns {
         let case = bench_case(n, args.mach);
@@ -61,8 +73,12 @@ pub fn run(args: &Args) -> Result<()> {
         let t = Instant::now();
         let aic = SteadyAic::assemble(&mesh, case.flow.mach);
         let t_asm = t.elapsed().as_secs_f64();
+        let w = splane::steady::alpha_normalwash(&mesh);
         let t = Instant::now();
-        let _ = splane::steady::dcp_for_normalwash(&aic, &splane::steady::alpha_normalwash(&mesh))?;
+        let _ = solve_real_f64(aic.steady_matrix(), &w)?;
+        let t_sol64 = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let _ = splane::steady::dcp_for_normalwash(&aic, &w)?;
         let t_sol = t.elapsed().as_secs_f64();
         let eng = GafEngine::from_case(&case)?;
         let t = Instant::now();
@@ -70,31 +86,56 @@ pub fn run(args: &Args) -> Result<()> {
         let t_tab = t.elapsed().as_secs_f64();
         let sb = p / case.flow.ref_length;
         let t = Instant::now();
-        let c = eng.aic.unsteady_matrix(sb, Factor::Table(&tab))?;
+        let rows = eng.aic.unsteady_rows(sb, Factor::Table(&tab))?;
         let t_uasm = t.elapsed().as_secs_f64();
-        drop(c);
+        let np = mesh.panels.len();
+        let wc = faer::Mat::from_fn(np, case.modes.len(), |i, j| {
+            C64::new(w[(i, 0)], (i + j) as f64 * 1e-3)
+        });
+        let t = Instant::now();
+        let _ = solve_complex_rows_f64(&rows, np, &wc)?;
+        let t_lu64 = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let _ = solve_complex_rows(&rows, np, &wc)?;
+        let t_lu = t.elapsed().as_secs_f64();
+        drop(rows);
         let t = Instant::now();
         let _ = eng.q_table(p, p.norm())?;
         let t_q = t.elapsed().as_secs_f64();
-        let t_lu = (t_q - t_uasm).max(0.0);
         println!(
-            "{:>6} | {:>9.4} {:>9.4} {:>8.3} | {:>9.4} {:>9.4} {:>9.4} {:>9.4} | {:>9.3}",
-            mesh.panels.len(),
+            "{:>6} | {:>8.4} {:>8.4} {:>8.4} | {:>8.4} {:>8.4} {:>8.4} {:>8.4} | {:>8.4} | {:>8.3} {:>8.3}",
+            np,
             t_asm,
+            t_sol64,
             t_sol,
-            t_sol / t_asm,
             t_tab,
             t_uasm,
+            t_lu64,
             t_lu,
             t_q,
-            t_q / (t_asm + t_sol)
+            t_q / (t_asm + t_sol),
+            (t_uasm + t_lu64) / (t_asm + t_sol64)
         );
-        let _ = C64::new(0.0, 0.0);
     }
-    println!("st.assem: steady C_0, C_p0 assembly; st.solve: LU + solve of the steady system;");
-    println!("table: Kbar table for the ray of p (built once per ray, reused for every |p| below");
-    println!("its maximum); C(s) asm: unsteady assembly from the table; Q point: one Q(p) with");
-    println!("the table in place (assembly + complex LU + Q); Q/steady: Q point over one steady");
-    println!("solve (assembly + solve). The seed's claim: 'only marginally more expensive'.");
+    println!("st.asm: steady C_0, C_p0 assembly; st.LU64: solve of the steady system by a");
+    println!(
+        "double-precision LU; st.solve: by the default solver (from N = {} a single-precision",
+        splane::influence::MIXED_MIN_N
+    );
+    println!("LU with double-precision refinement, same answer: influence::solve); table: Kbar");
+    println!(
+        "table for the ray of p (built once per ray, reused for every |p| below its maximum);"
+    );
+    println!(
+        "C(s)asm: unsteady assembly from the table; LU64 / solve: the complex solve both ways;"
+    );
+    println!(
+        "Q point: one Q(p) with the table in place (assembly + default solve + Q). Q/st: Q point"
+    );
+    println!(
+        "over one steady solve (st.asm + st.solve); Q/st 64: the same with double-precision LUs"
+    );
+    println!("on both sides ((C(s)asm + LU64) / (st.asm + st.LU64)). The seed's claim: 'only");
+    println!("marginally more expensive'.");
     Ok(())
 }

@@ -105,7 +105,7 @@ impl Grid {
     /// First node of the NL-point stencil around grid coordinate g (clamped to the grid).
     #[inline]
     fn start(g: f64, n: usize) -> usize {
-        (g.floor() as isize - (NL as isize / 2 - 1)).clamp(0, (n - NL) as isize) as usize
+        (floor_i(g) - (NL as isize / 2 - 1)).clamp(0, (n - NL) as isize) as usize
     }
 
     /// Cubic Hermite in y (values and y-derivatives of the bracketing rows) times NL-point
@@ -114,7 +114,8 @@ impl Grid {
     fn hermite(&self, x: f64, y: f64) -> (C64, C64) {
         let gx = (x - self.x0) / self.hx;
         let gy = y / self.hy;
-        let j = (gy.floor().max(0.0) as usize).min(self.ny - 2);
+        // `as usize` truncates and saturates negatives to 0: floor(gy).max(0) for finite gy
+        let j = (gy as usize).min(self.ny - 2);
         let u = gy - j as f64;
         let i0 = Self::start(gx, self.nx);
         let wx = lagrange6(gx - i0 as f64);
@@ -158,7 +159,7 @@ impl Grid {
         let gy = y / self.hy;
         let i0 = Self::start(gx, self.nx);
         let wx = lagrange6(gx - i0 as f64);
-        let j0 = gy.floor() as isize - (NL as isize / 2 - 1);
+        let j0 = floor_i(gy) - (NL as isize / 2 - 1);
         let wy = lagrange6(gy - j0 as f64);
         let top = (self.ny - 1) as isize;
         let mut f = C64::new(0.0, 0.0);
@@ -440,6 +441,16 @@ impl KbarTable {
                 self.sx_min, self.sx_max, self.sy_max
             )));
         }
+        Ok(self.at(a, x, xi))
+    }
+
+    /// `eval` without the checks, for s_bar = a e^(i Phi) on the table's ray, a > 0, and
+    /// (a X, a xi) inside the table: the caller has checked `covers` for all its pairs (the
+    /// unsteady assembly does, once per matrix). Outside the range the interpolation clamps to
+    /// the edge of the grid (no panic, but a wrong value).
+    #[inline]
+    pub fn at(&self, a: f64, x: f64, xi: f64) -> KbarValue {
+        let (sx, sy) = (a * x, a * xi);
         let ut = self.ut;
         let (f, fy) = if self.mach < 1.0 {
             self.interp_sub(ut, sx, sy)
@@ -447,14 +458,14 @@ impl KbarTable {
             self.interp_sup(ut, sx, sy)
         };
         let (k, d) = (f, fy * a);
-        Ok(if self.conj {
+        if self.conj {
             KbarValue {
                 k: k.conj(),
                 dk_dxi: d.conj(),
             }
         } else {
             KbarValue { k, dk_dxi: d }
-        })
+        }
     }
 
     /// Subsonic (F, dF/dsy): exact on the downstream axis; log-polar grid near the origin,
@@ -537,6 +548,18 @@ fn upstream_wave(mach: f64, ut: C64, sx: f64) -> C64 {
     }
     let beta = 1.0 - mach * mach;
     (ut * (sx * ((1.0 + mach) / beta - 1.0))).exp()
+}
+
+/// floor(g) as an integer without libm's floor (a call on baseline x86-64, 2 % of the
+/// assembly profile); NaN gives 0 and out-of-range values saturate (callers clamp).
+#[inline]
+fn floor_i(g: f64) -> isize {
+    let k = g as isize;
+    if (k as f64) > g {
+        k - 1
+    } else {
+        k
+    }
 }
 
 /// Weights of NL-point Lagrange interpolation at t on the nodes 0..NL.

@@ -1,0 +1,251 @@
+//! Dense solves of the influence systems C X = W (several right-hand sides at once).
+//!
+//! High level: `solve_real`, `solve_complex`, `solve_complex_rows` (C row-major, as the
+//! unsteady assembly writes it) use a single-precision LU with double-precision iterative
+//! refinement, the scheme of LAPACK's dsgesv / zcgesv, and fall back to the double-precision
+//! LU (`*_f64`, also public) when the refinement does not converge. Lower layer: `refine`,
+//! generic over the working type through `Mixed`.
+//!
+//! Why: the LU is the O(N^3) part of a Q(s) point. A single-precision LU moves half the bytes
+//! and fits twice as many numbers in a SIMD register; `splane bench` prints its cost against the
+//! double-precision one. Refinement computes the residual W - C x with the double-precision C,
+//! so the answer has the accuracy of a double-precision solve (backward error about eps_64):
+//! the step x <- x + LU32^{-1} r contracts the error by about cond(C) eps_32, i.e. it converges
+//! while cond(C) is well below 1/eps_32 = 1.7e7. Influence matrices of panel methods are far
+//! from that (the diagonal dominates); the tests check an ill-conditioned matrix falls back.
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef};
+use rayon::prelude::*;
+
+use super::linalg_pool;
+use crate::error::{input, Result};
+use crate::C64;
+
+/// Smallest N solved in mixed precision. Below it the LU is a small part of a Q point and the
+/// measured gain was within the noise (N = 250 and 490: equal within 20 %, one run each way;
+/// N = 1000: 20 % faster; N = 4000: 2.3 times), so small systems keep the plain
+/// double-precision LU and its bitwise results.
+pub const MIXED_MIN_N: usize = 800;
+
+/// Refinement steps before the fallback (dsgesv / zcgesv: ITERMAX = 30; the influence
+/// matrices of the tests need 1-3).
+const REFINE_MAX: usize = 30;
+
+/// A double-precision working type and its single-precision partner.
+pub trait Mixed: faer::traits::ComplexField + Copy + Send + Sync {
+    type Low: faer::traits::ComplexField + Copy + Send + Sync;
+    fn low(self) -> Self::Low;
+    fn high(l: Self::Low) -> Self;
+    /// |z|, by sqrt (not hypot: this runs N^2 times)
+    fn modulus(self) -> f64;
+    fn finite(self) -> bool;
+    fn finite_low(l: Self::Low) -> bool;
+    fn minus_one() -> Self;
+}
+
+impl Mixed for f64 {
+    type Low = f32;
+    fn low(self) -> f32 {
+        self as f32
+    }
+    fn high(l: f32) -> f64 {
+        l as f64
+    }
+    fn modulus(self) -> f64 {
+        self.abs()
+    }
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+    fn finite_low(l: f32) -> bool {
+        l.is_finite()
+    }
+    fn minus_one() -> f64 {
+        -1.0
+    }
+}
+
+impl Mixed for C64 {
+    type Low = num_complex::Complex<f32>;
+    fn low(self) -> Self::Low {
+        num_complex::Complex::new(self.re as f32, self.im as f32)
+    }
+    fn high(l: Self::Low) -> C64 {
+        C64::new(l.re as f64, l.im as f64)
+    }
+    fn modulus(self) -> f64 {
+        (self.re * self.re + self.im * self.im).sqrt()
+    }
+    fn finite(self) -> bool {
+        self.re.is_finite() && self.im.is_finite()
+    }
+    fn finite_low(l: Self::Low) -> bool {
+        l.re.is_finite() && l.im.is_finite()
+    }
+    fn minus_one() -> C64 {
+        C64::new(-1.0, 0.0)
+    }
+}
+
+/// Solve op(A) X = W, op(A) = A^T if `transpose` else A, A column-major (contiguous
+/// columns), by a single-precision LU of A and double-precision refinement (module doc).
+/// Stops as dsgesv / zcgesv do, when every column has ||r||_inf <= ||x||_inf ||A||_inf eps
+/// sqrt(N); None when that is not reached within REFINE_MAX steps, when a step fails to halve
+/// the worst column's residual (the refinement stalls: cond(A) eps_32 is near 1), or when single
+/// precision over- or underflows. Runs on the calling thread pool.
+pub fn refine<T: Mixed>(a: MatRef<T>, transpose: bool, w: &Mat<T>) -> Option<Mat<T>> {
+    let n = a.nrows();
+    if n == 0 || n != a.ncols() || a.row_stride() != 1 {
+        return None;
+    }
+    // (callers skip N < MIXED_MIN_N; `refine` itself takes any N)
+    let a32 = Mat::<T::Low>::from_fn(n, n, |i, j| a[(i, j)].low());
+    if !a32.col_iter().all(|c| c.iter().all(|&z| T::finite_low(z))) {
+        return None; // beyond single precision's range
+    }
+    let lu = a32.partial_piv_lu();
+    let cte = inf_norm(a, transpose) * f64::EPSILON * (n as f64).sqrt();
+    let solve32 = |r: &Mat<T>| {
+        let r32 = Mat::<T::Low>::from_fn(n, r.ncols(), |i, j| r[(i, j)].low());
+        let d = if transpose {
+            lu.solve_transpose(&r32)
+        } else {
+            lu.solve(&r32)
+        };
+        Mat::<T>::from_fn(n, r.ncols(), |i, j| T::high(d[(i, j)]))
+    };
+    let op = if transpose { a.transpose() } else { a };
+    let mut x = solve32(w);
+    let mut last = f64::INFINITY;
+    for _ in 0..REFINE_MAX {
+        // r = W - op(A) x in double precision
+        let mut r = w.clone();
+        faer::linalg::matmul::matmul(
+            r.as_mut(),
+            faer::Accum::Add,
+            op,
+            x.as_ref(),
+            T::minus_one(),
+            faer::get_global_parallelism(),
+        );
+        let worst = worst_residual(&x, &r, cte);
+        if worst <= 1.0 {
+            return Some(x);
+        }
+        // each step shrinks the residual by about cond(A) eps_32; stalling (or NaN) ends here
+        if worst.is_nan() || worst >= 0.5 * last {
+            return None;
+        }
+        last = worst;
+        x += solve32(&r);
+    }
+    None
+}
+
+/// ||op(A)||_inf, the largest row sum of |a_ij| of op(A).
+fn inf_norm<T: Mixed>(a: MatRef<T>, transpose: bool) -> f64 {
+    let n = a.nrows();
+    let cols: Vec<usize> = (0..a.ncols()).collect();
+    if transpose {
+        // rows of A^T are the columns of A
+        cols.par_iter()
+            .map(|&j| a.col(j).iter().map(|z| z.modulus()).sum::<f64>())
+            .reduce(|| 0.0, f64::max)
+    } else {
+        let mut sums = vec![0.0; n];
+        for j in cols {
+            for (s, z) in sums.iter_mut().zip(a.col(j).iter()) {
+                *s += z.modulus();
+            }
+        }
+        sums.into_iter().fold(0.0, f64::max)
+    }
+}
+
+/// Max over columns of ||r_j||_inf / (||x_j||_inf cte) (infinite when x is not finite).
+fn worst_residual<T: Mixed>(x: &Mat<T>, r: &Mat<T>, cte: f64) -> f64 {
+    (0..x.ncols())
+        .map(|j| {
+            if !x.col(j).iter().all(|z| z.finite()) {
+                return f64::INFINITY;
+            }
+            let xn = x.col(j).iter().map(|z| z.modulus()).fold(0.0, f64::max);
+            let rn = r.col(j).iter().map(|z| z.modulus()).fold(0.0, f64::max);
+            if rn == 0.0 {
+                0.0
+            } else {
+                rn / (xn * cte)
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The error of a solve whose answer is not finite (a singular or overflowing system).
+fn check_finite<T: Mixed>(x: Mat<T>, what: &str) -> Result<Mat<T>> {
+    if x.col_iter().all(|c| c.iter().all(|z| z.finite())) {
+        Ok(x)
+    } else {
+        Err(input(format!(
+            "the {what} is singular: check for coincident or overlapping panels"
+        )))
+    }
+}
+
+/// Solve op(C) X = W (op as in `refine`), C column-major: mixed precision from N =
+/// MIXED_MIN_N, else (or when the refinement gives up) the double-precision LU; `what` names
+/// the matrix in the singular-system error.
+fn solve_with<T: Mixed>(c: MatRef<T>, transpose: bool, w: &Mat<T>, what: &str) -> Result<Mat<T>> {
+    if c.nrows() >= MIXED_MIN_N {
+        if let Some(x) = linalg_pool().install(|| refine(c, transpose, w)) {
+            return Ok(x);
+        }
+    }
+    lu_f64(if transpose { c.transpose() } else { c }, w, what)
+}
+
+/// Solve C X = W by a double-precision faer partial-pivoting LU.
+fn lu_f64<T: Mixed>(c: MatRef<T>, w: &Mat<T>, what: &str) -> Result<Mat<T>> {
+    let x = linalg_pool().install(|| c.partial_piv_lu().solve(w));
+    check_finite(x, what)
+}
+
+const AIC: &str = "influence matrix";
+const STEADY_AIC: &str = "steady influence matrix";
+
+/// Solve C X = W, C given row-major (row = receiver): mixed precision (module doc) from
+/// N = MIXED_MIN_N. The column-major reading of row-major C is C^T, so no copy is made.
+pub fn solve_complex_rows(rows: &[C64], n: usize, w: &Mat<C64>) -> Result<Mat<C64>> {
+    solve_with(MatRef::from_column_major_slice(rows, n, n), true, w, AIC)
+}
+
+/// Solve C X = W, C row-major, by the double-precision LU only.
+pub fn solve_complex_rows_f64(rows: &[C64], n: usize, w: &Mat<C64>) -> Result<Mat<C64>> {
+    lu_f64(
+        MatRef::from_column_major_slice(rows, n, n).transpose(),
+        w,
+        AIC,
+    )
+}
+
+/// Solve C X = W: mixed precision from N = MIXED_MIN_N.
+pub fn solve_complex(c: Mat<C64>, w: &Mat<C64>) -> Result<Mat<C64>> {
+    solve_with(c.as_ref(), false, w, AIC)
+}
+
+/// Solve C X = W by the double-precision LU only.
+pub fn solve_complex_f64(c: Mat<C64>, w: &Mat<C64>) -> Result<Mat<C64>> {
+    lu_f64(c.as_ref(), w, AIC)
+}
+
+/// Solve the real system C X = W: mixed precision from N = MIXED_MIN_N.
+pub fn solve_real(c: Mat<f64>, w: &Mat<f64>) -> Result<Mat<f64>> {
+    solve_with(c.as_ref(), false, w, STEADY_AIC)
+}
+
+/// Solve the real system C X = W by the double-precision LU only.
+pub fn solve_real_f64(c: Mat<f64>, w: &Mat<f64>) -> Result<Mat<f64>> {
+    lu_f64(c.as_ref(), w, STEADY_AIC)
+}
+
+#[cfg(test)]
+mod tests;

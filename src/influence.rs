@@ -64,7 +64,7 @@ pub enum Factor<'a> {
 }
 
 impl Factor<'_> {
-    /// Kbar_p and dKbar_p/dxi at (X, xi).
+    /// Kbar_p and dKbar_p/dxi at (X, xi), every table lookup checked.
     #[inline]
     fn eval(&self, x: f64, xi: f64, sbar: C64, mach: f64) -> Result<KbarValue> {
         match self {
@@ -74,18 +74,69 @@ impl Factor<'_> {
                 tables,
                 weights,
                 sbar: sb,
+            } => fan_sum(
+                &weights[..weights.len().min(tables.len()).min(sb.len())],
+                |k| tables[k].eval(x, xi, sb[k]),
+            ),
+        }
+    }
+
+    /// Whether every pair with X in x_range and xi <= xi_max lies inside the table(s) at s_bar,
+    /// so that `at` may skip the per-pair checks (never for Direct).
+    fn covers(&self, x_range: (f64, f64), xi_max: f64, sbar: C64) -> bool {
+        match self {
+            Factor::Direct => false,
+            Factor::Table(t) => t.covers(x_range, xi_max, sbar),
+            Factor::Fan {
+                tables,
+                weights,
+                sbar: sb,
             } => {
-                let mut k = C64::new(0.0, 0.0);
-                let mut dk = C64::new(0.0, 0.0);
-                for ((t, &w), &s) in tables.iter().zip(weights.iter()).zip(sb.iter()) {
-                    let v = t.eval(x, xi, s)?;
-                    k += v.k * w;
-                    dk += v.dk_dxi * w;
-                }
-                Ok(KbarValue { k, dk_dxi: dk })
+                tables.len() == weights.len()
+                    && tables.len() == sb.len()
+                    && tables
+                        .iter()
+                        .zip(sb.iter())
+                        .all(|(t, &s)| t.covers(x_range, xi_max, s))
             }
         }
     }
+
+    /// |s_bar| of each table (as `KbarTable::eval` computes it), for `at`.
+    fn moduli(&self, sbar: C64) -> Vec<f64> {
+        let m = |s: &C64| (s.re * s.re + s.im * s.im).sqrt();
+        match self {
+            Factor::Fan { sbar: sb, .. } => sb.iter().map(m).collect(),
+            _ => vec![m(&sbar)],
+        }
+    }
+
+    /// `eval` without the per-pair checks, after `covers`; `a` from `moduli`. Never fails
+    /// (the Result keeps one row loop for both paths).
+    #[inline]
+    fn at(&self, a: &[f64], x: f64, xi: f64) -> Result<KbarValue> {
+        match self {
+            Factor::Table(t) => Ok(t.at(a[0], x, xi)),
+            Factor::Fan {
+                tables, weights, ..
+            } => fan_sum(weights, |k| Ok(tables[k].at(a[k], x, xi))),
+            Factor::Direct => unreachable!("covers() is false for Direct"),
+        }
+    }
+}
+
+/// sum_k w_k Kbar_p(|s| e^(i Phi_k)) of a fan, `each(k)` giving table k's value for k below
+/// weights.len() (callers pass no more weights than tables).
+#[inline]
+fn fan_sum<F: Fn(usize) -> Result<KbarValue>>(weights: &[f64], each: F) -> Result<KbarValue> {
+    let mut k = C64::new(0.0, 0.0);
+    let mut dk = C64::new(0.0, 0.0);
+    for (i, &w) in weights.iter().enumerate() {
+        let v = each(i)?;
+        k += v.k * w;
+        dk += v.dk_dxi * w;
+    }
+    Ok(KbarValue { k, dk_dxi: dk })
 }
 
 impl SteadyAic {
@@ -163,79 +214,35 @@ impl SteadyAic {
         }
         // every pair inside the table(s): interpolate without per-pair checks
         let (x0, x1, ximax) = self.pair_ranges();
-        match factor {
-            Factor::Table(t) if t.covers((x0, x1), ximax, sbar) => {
-                let a = (sbar.re * sbar.re + sbar.im * sbar.im).sqrt(); // as KbarTable::eval
-                rows.par_chunks_mut(n)
-                    .enumerate()
-                    .for_each(|(i, row)| self.row_with(i, row, |x, xi| t.at(a, x, xi)));
-                return Ok(rows);
-            }
-            Factor::Fan {
-                tables,
-                weights,
-                sbar: sb,
-            } if tables.len() == weights.len()
-                && tables.len() == sb.len()
-                && tables
-                    .iter()
-                    .zip(sb.iter())
-                    .all(|(t, &s)| t.covers((x0, x1), ximax, s)) =>
-            {
-                let a: Vec<f64> = sb
-                    .iter()
-                    .map(|s| (s.re * s.re + s.im * s.im).sqrt())
-                    .collect();
-                let fan = |x: f64, xi: f64| {
-                    let mut v = KbarValue {
-                        k: C64::new(0.0, 0.0),
-                        dk_dxi: C64::new(0.0, 0.0),
-                    };
-                    for ((t, &w), &ak) in tables.iter().zip(weights.iter()).zip(a.iter()) {
-                        let u = t.at(ak, x, xi);
-                        v.k += u.k * w;
-                        v.dk_dxi += u.dk_dxi * w;
-                    }
-                    v
-                };
-                rows.par_chunks_mut(n)
-                    .enumerate()
-                    .for_each(|(i, row)| self.row_with(i, row, fan));
-                return Ok(rows);
-            }
-            _ => {}
+        if factor.covers((x0, x1), ximax, sbar) {
+            let a = factor.moduli(sbar);
+            rows.par_chunks_mut(n)
+                .enumerate()
+                .try_for_each(|(i, row)| self.row_with(i, row, |x, xi| factor.at(&a, x, xi)))?;
+        } else {
+            rows.par_chunks_mut(n)
+                .enumerate()
+                .try_for_each(|(i, row)| {
+                    self.row_with(i, row, |x, xi| factor.eval(x, xi, sbar, self.mach))
+                })?;
         }
-        rows.par_chunks_mut(n)
-            .enumerate()
-            .try_for_each(|(i, row)| self.unsteady_row(i, sbar, &factor, row))?;
         Ok(rows)
     }
 
-    /// Row i of C(s) with Kbar_p and dKbar_p/dxi from `kb(X, xi)` (the checked path is
-    /// `unsteady_row`; the two share `pair_term`).
+    /// Row i of C(s): receiver i against every source panel of every group, Kbar_p and
+    /// dKbar_p/dxi from `kb(X, xi)`.
     #[inline]
-    fn row_with<F: Fn(f64, f64) -> KbarValue>(&self, i: usize, row: &mut [C64], kb: F) {
+    fn row_with<F>(&self, i: usize, row: &mut [C64], kb: F) -> Result<()>
+    where
+        F: Fn(f64, f64) -> Result<KbarValue>,
+    {
         let n = self.n;
         let (xc, ni) = (self.ctrl[i], self.normal[i]);
         for g in &self.groups {
             let (c0, cp0) = (&g.c0[i * n..(i + 1) * n], &g.cp0[i * n..(i + 1) * n]);
             for (j, r) in row.iter_mut().enumerate() {
                 let (x, xi, dy, dz) = separation(xc, g.load[j]);
-                *r += pair_term(kb(x, xi), xi, dy, dz, ni, c0[j], cp0[j]) * g.sign;
-            }
-        }
-    }
-
-    /// Row i of C(s): receiver i against every source panel of every group.
-    fn unsteady_row(&self, i: usize, sbar: C64, factor: &Factor, row: &mut [C64]) -> Result<()> {
-        let n = self.n;
-        let (xc, ni) = (self.ctrl[i], self.normal[i]);
-        for g in &self.groups {
-            let (c0, cp0) = (&g.c0[i * n..(i + 1) * n], &g.cp0[i * n..(i + 1) * n]);
-            for j in 0..n {
-                let (x, xi, dy, dz) = separation(xc, g.load[j]);
-                let kb = factor.eval(x, xi, sbar, self.mach)?;
-                row[j] += pair_term(kb, xi, dy, dz, ni, c0[j], cp0[j]) * g.sign;
+                *r += pair_term(kb(x, xi)?, xi, dy, dz, ni, c0[j], cp0[j]) * g.sign;
             }
         }
         Ok(())

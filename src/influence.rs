@@ -5,6 +5,11 @@
 //! Unsteady (seed Eq. 5): C(s) = sum over groups g of sign_g [Kbar_p C_0 + D C_p0], with
 //! Kbar_p and D = n . grad Kbar_p = (n . xi_hat) dKbar_p/dxi evaluated once per panel pair at the
 //! source panel's load point (centroid), xi from the load point to the receiver's control point.
+//! When the table(s) cover the mesh, the assembly runs strip pair by strip pair: streamwise flat
+//! strips have one (y, z) for all their control points and all their load points, so every pair
+//! of two strips has the same xi and `KbarTable::at_strip` shares the sy part of the
+//! interpolation among them (the result equals the pair-by-pair one to rounding: test
+//! `strip_blocks_match_pairs`).
 //! Solves (`solve`): single-precision LU with double-precision refinement, falling back to the
 //! double-precision LU.
 
@@ -21,6 +26,8 @@ use crate::kernel::StripGeom;
 use crate::C64;
 
 mod solve;
+#[cfg(test)]
+mod tests;
 pub use solve::{
     solve_complex, solve_complex_f64, solve_complex_rows, solve_complex_rows_f64, solve_real,
     solve_real_f64, MIXED_MIN_N,
@@ -34,6 +41,10 @@ pub struct ImageGroup {
     pub cp0: Vec<f64>,
     /// Load points (centroids) of the group's source panels.
     pub load: Vec<[f64; 3]>,
+    /// Per strip: whether its load points share (y, z) (streamwise flat strips do, to
+    /// rounding), so that every pair with a receiver strip of common (y, z) has one xi (that
+    /// of the strip's first load point).
+    pub uniform: Vec<bool>,
 }
 
 /// The steady influence of a mesh at one Mach number, kept for the unsteady assembly.
@@ -45,6 +56,37 @@ pub struct SteadyAic {
     /// Control points and normals of the receivers.
     pub ctrl: Vec<[f64; 3]>,
     pub normal: Vec<[f64; 3]>,
+    /// Panel ranges of the strips, in order and contiguous (empty if the mesh is not laid out
+    /// so: the unsteady assembly then goes pair by pair).
+    pub strips: Vec<std::ops::Range<usize>>,
+    /// Per strip: whether its control points share (y, z).
+    pub ctrl_uniform: Vec<bool>,
+}
+
+/// Whether all points share (y, z) to rounding (1e-12 relative): the centroids of a tapered
+/// strip's panels lie on one streamwise line but their y, z are computed panel by panel.
+fn same_yz(pts: &[[f64; 3]]) -> bool {
+    let near = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + b.abs());
+    pts.iter()
+        .all(|p| near(p[1], pts[0][1]) && near(p[2], pts[0][2]))
+}
+
+/// The strips' panel ranges if they are contiguous and in panel order.
+fn strip_ranges(mesh: &Mesh) -> Vec<std::ops::Range<usize>> {
+    let mut next = 0;
+    let mut out = Vec::with_capacity(mesh.strips.len());
+    for s in &mesh.strips {
+        if s.first_panel != next {
+            return Vec::new();
+        }
+        out.push(next..next + s.nchord());
+        next += s.nchord();
+    }
+    if next == mesh.panels.len() {
+        out
+    } else {
+        Vec::new()
+    }
 }
 
 /// How Kbar_p is obtained during the unsteady assembly.
@@ -115,11 +157,46 @@ impl Factor<'_> {
     /// (the Result keeps one row loop for both paths).
     #[inline]
     fn at(&self, a: &[f64], x: f64, xi: f64) -> Result<KbarValue> {
+        Ok(self.at_unchecked(a, x, xi))
+    }
+
+    /// `at` without the Result.
+    #[inline]
+    fn at_unchecked(&self, a: &[f64], x: f64, xi: f64) -> KbarValue {
         match self {
-            Factor::Table(t) => Ok(t.at(a[0], x, xi)),
+            Factor::Table(t) => t.at(a[0], x, xi),
             Factor::Fan {
                 tables, weights, ..
-            } => fan_sum(weights, |k| Ok(tables[k].at(a[k], x, xi))),
+            } => fan_sum(weights, |k| Ok(tables[k].at(a[k], x, xi))).unwrap_or_default(),
+            Factor::Direct => unreachable!("covers() is false for Direct"),
+        }
+    }
+
+    /// `at` for many X at one xi (`KbarTable::at_strip`), into `out`; `tmp` is scratch for a
+    /// fan.
+    fn at_strip(
+        &self,
+        a: &[f64],
+        xi: f64,
+        xs: &[f64],
+        out: &mut [KbarValue],
+        tmp: &mut Vec<KbarValue>,
+    ) {
+        match self {
+            Factor::Table(t) => t.at_strip(a[0], xi, xs, out),
+            Factor::Fan {
+                tables, weights, ..
+            } => {
+                out.fill(KbarValue::default());
+                tmp.resize(xs.len(), KbarValue::default());
+                for (k, &w) in weights.iter().enumerate() {
+                    tables[k].at_strip(a[k], xi, xs, tmp);
+                    for (o, v) in out.iter_mut().zip(tmp.iter()) {
+                        o.k += v.k * w;
+                        o.dk_dxi += v.dk_dxi * w;
+                    }
+                }
+            }
             Factor::Direct => unreachable!("covers() is false for Direct"),
         }
     }
@@ -148,29 +225,35 @@ impl SteadyAic {
         let ng = src.len() / ns.max(1);
         let ctrl: Vec<[f64; 3]> = mesh.panels.iter().map(|p| p.control).collect();
         let normal: Vec<[f64; 3]> = mesh.panels.iter().map(|p| p.normal).collect();
+        let ranges = strip_ranges(mesh);
         let groups = (0..ng)
             .map(|g| {
                 let strips: Vec<&SourceStrip> = (0..ns).map(|s| &src[s * ng + g]).collect();
                 let (c0, cp0) = assemble_group(mesh, &strips, &ctrl, &normal, mach);
-                let load = mesh
+                let load: Vec<[f64; 3]> = mesh
                     .panels
                     .iter()
                     .map(|p| strips[p.strip].map_point(p.centroid))
                     .collect();
+                let uniform = ranges.iter().map(|r| same_yz(&load[r.clone()])).collect();
                 ImageGroup {
                     sign: strips.first().map(|s| s.sign).unwrap_or(1.0),
                     c0,
                     cp0,
                     load,
+                    uniform,
                 }
             })
             .collect();
+        let ctrl_uniform = ranges.iter().map(|r| same_yz(&ctrl[r.clone()])).collect();
         SteadyAic {
             n,
             mach,
             groups,
             ctrl,
             normal,
+            strips: ranges,
+            ctrl_uniform,
         }
     }
 
@@ -216,9 +299,24 @@ impl SteadyAic {
         let (x0, x1, ximax) = self.pair_ranges();
         if factor.covers((x0, x1), ximax, sbar) {
             let a = factor.moduli(sbar);
-            rows.par_chunks_mut(n)
-                .enumerate()
-                .try_for_each(|(i, row)| self.row_with(i, row, |x, xi| factor.at(&a, x, xi)))?;
+            if self.strips.is_empty() {
+                rows.par_chunks_mut(n)
+                    .enumerate()
+                    .try_for_each(|(i, row)| self.row_with(i, row, |x, xi| factor.at(&a, x, xi)))?;
+            } else {
+                // receiver strip by receiver strip: the rows of one strip are contiguous
+                let mut chunks = Vec::with_capacity(self.strips.len());
+                let mut rest = &mut rows[..];
+                for r in &self.strips {
+                    let (c, tail) = rest.split_at_mut(r.len() * n);
+                    chunks.push(c);
+                    rest = tail;
+                }
+                chunks
+                    .into_par_iter()
+                    .enumerate()
+                    .for_each(|(sa, chunk)| self.strip_rows(sa, chunk, &factor, &a));
+            }
         } else {
             rows.par_chunks_mut(n)
                 .enumerate()
@@ -246,6 +344,70 @@ impl SteadyAic {
             }
         }
         Ok(())
+    }
+
+    /// The rows of receiver strip `sa` (`chunk`, row-major), after `Factor::covers`: the pairs
+    /// of two strips that share xi go through `Factor::at_strip` as one block, others pair by
+    /// pair through `Factor::at`.
+    fn strip_rows(&self, sa: usize, chunk: &mut [C64], factor: &Factor, a: &[f64]) {
+        let n = self.n;
+        let ra = self.strips[sa].clone();
+        let (mut xs, mut vals, mut tmp) = (Vec::new(), Vec::new(), Vec::new());
+        for g in &self.groups {
+            for (sb, rb) in self.strips.iter().enumerate() {
+                if !(self.ctrl_uniform[sa] && g.uniform[sb]) {
+                    self.block_by_pairs(g, ra.clone(), rb.clone(), chunk, factor, a);
+                    continue;
+                }
+                let (_, xi, dy, dz) = separation(self.ctrl[ra.start], g.load[rb.start]);
+                xs.clear();
+                for i in ra.clone() {
+                    xs.extend(rb.clone().map(|j| self.ctrl[i][0] - g.load[j][0]));
+                }
+                vals.resize(xs.len(), KbarValue::default());
+                factor.at_strip(a, xi, &xs, &mut vals, &mut tmp);
+                let nb = rb.len();
+                for (ii, i) in ra.clone().enumerate() {
+                    let row = &mut chunk[ii * n..(ii + 1) * n];
+                    let (c0, cp0) = (&g.c0[i * n..(i + 1) * n], &g.cp0[i * n..(i + 1) * n]);
+                    for (jj, j) in rb.clone().enumerate() {
+                        let t = pair_term(
+                            vals[ii * nb + jj],
+                            xi,
+                            dy,
+                            dz,
+                            self.normal[i],
+                            c0[j],
+                            cp0[j],
+                        );
+                        row[j] += t * g.sign;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The block of receiver strip `ra` (rows `chunk`) and source strip `rb` of group `g`,
+    /// pair by pair (strips whose points do not share (y, z)).
+    fn block_by_pairs(
+        &self,
+        g: &ImageGroup,
+        ra: std::ops::Range<usize>,
+        rb: std::ops::Range<usize>,
+        chunk: &mut [C64],
+        factor: &Factor,
+        a: &[f64],
+    ) {
+        let n = self.n;
+        for (ii, i) in ra.enumerate() {
+            let row = &mut chunk[ii * n..(ii + 1) * n];
+            let (c0, cp0) = (&g.c0[i * n..(i + 1) * n], &g.cp0[i * n..(i + 1) * n]);
+            for j in rb.clone() {
+                let (x, xi, dy, dz) = separation(self.ctrl[i], g.load[j]);
+                let kb = factor.at_unchecked(a, x, xi);
+                row[j] += pair_term(kb, xi, dy, dz, self.normal[i], c0[j], cp0[j]) * g.sign;
+            }
+        }
     }
 
     /// Ranges of X and xi over all (receiver, load point) pairs, to size a table.

@@ -7,11 +7,19 @@
 //!
 //! Where F is not smooth, and what the table does about it:
 //! - The origin (X, xi) -> 0: F = 1 + |s| r f1(theta) + (|s| r)^2 (f2 + g2 ln r) + ..., i.e.
-//!   homogeneous terms whose derivatives grow like 1/r^n; a uniform grid loses accuracy within
-//!   ~30 h of the origin. Subsonic: a log-polar grid (ln r, theta), theta in [0, pi], spacing
-//!   min(h, 0.05) in both, for r < rho1 = 30 h (down to r = 1e-6), 6 x 6 Lagrange interpolation
-//!   of F and dF/dsy separately, theta reflected at 0 and pi (F even, dF/dsy odd in xi).
-//!   Supersonic: a (ln sx, sigma) grid for sx < rho1.
+//!   homogeneous terms whose derivatives grow like 1/r^n; a uniform grid of spacing h loses
+//!   accuracy within ~20 h of the origin (`RHO_RULE`; the terms make this scale-free).
+//!   Subsonic: nested uniform grids of spacing h/2, h/4, h/8 (`FINER_LEVELS`), each covering
+//!   the box where the coarser one is not accurate (r < 20 h, 10 h, 5 h) and used from its
+//!   own 20 spacings outwards, each with its axis band (width Y_BAND scaled with the
+//!   spacing), interpolated as the main grid; inside r < rho1 = 20 h/8 = 2.5 h (down to
+//!   r = 1e-6) a log-polar grid (ln r, theta), theta in [0, pi], spacing min(h, 0.05) in both,
+//!   6 x 6 Lagrange interpolation of F and dF/dsy separately, theta reflected at 0 and pi (F
+//!   even, dF/dsy odd in xi). The log-polar grid (ln, atan2, 36-point stencil) costs about 2.5
+//!   times a uniform-grid lookup; with the nested grids it serves (2.5/30)^2 = 0.7 % of the
+//!   pairs it served when it reached out to 30 h (36 % of all pairs of the bench wing at
+//!   |s| = 1.6), and each nested grid is 87 x 43 nodes plus its band.
+//!   Supersonic: a (ln sx, sigma) grid for sx < rho1 = 30 h.
 //! - The downstream axis xi -> 0, X > 0: F contains exactly -(1/2) E (s xi)^2 ln xi (the v = 0
 //!   part of Eq. 10, verified in `axis_log_coefficient`), whose second derivative is infinite.
 //!   This term times an angular switch (`psi`, `switch`) is subtracted before tabulation and added back
@@ -42,10 +50,13 @@
 //! error falls like h^4 (value) and h^3 (derivative) on a finer grid.
 //!
 //! Cost and size: 32 bytes per node. Typical case M = 0.8, |p| <= 2 with b = 1, X in [-6, 6],
-//! xi <= 6 (sx in [-12, 12], sy <= 12, h = 0.05): 487 x 242 main + 13-row axis band + 289 x 64
-//! log-polar = 143 k nodes, 4.6 MB, built in 2.5 s (release, 2 threads; a direct evaluation is
-//! ~23 us). Supersonic M = 1.5, same range: 451 k nodes, 14.4 MB, 1.6 s. Eval (release): main
-//! grid ~50 ns, axis band ~70 ns, log-polar ~90 ns; the direct evaluation ~23 us.
+//! xi <= 6 (sx in [-12, 12], sy <= 12, h = 0.05): 487 x 242 main + 13-row axis band + 3 nested
+//! grids of 87 x 43 + 87 x 13 + 239 x 64 log-polar = 154 k nodes, 4.9 MB, built in about
+//! 2.5 s (release, 2 threads; a direct evaluation is ~23 us). Supersonic M = 1.5, same range:
+//! 451 k nodes, 14.4 MB, 1.6 s. Eval (release): main and nested grids ~50 ns, axis band
+//! ~70 ns, log-polar ~90 ns; the direct evaluation ~23 us. `at_strip` serves the pairs of two
+//! streamwise strips, which share xi: the Hermite combination in sy is formed once per grid
+//! column for the whole strip pair and each pair does only the 6-point sum in sx.
 use super::unsteady::{check_mach, kbar, KbarValue};
 use crate::error::{input, Result};
 use crate::C64;
@@ -113,26 +124,9 @@ impl Grid {
     #[inline]
     fn hermite(&self, x: f64, y: f64) -> (C64, C64) {
         let gx = (x - self.x0) / self.hx;
-        let gy = y / self.hy;
-        // `as usize` truncates and saturates negatives to 0: floor(gy).max(0) for finite gy
-        let j = (gy as usize).min(self.ny - 2);
-        let u = gy - j as f64;
         let i0 = Self::start(gx, self.nx);
         let wx = lagrange6(gx - i0 as f64);
-        let (u2, hy) = (u * u, self.hy);
-        let u3 = u2 * u;
-        let h = [
-            2.0 * u3 - 3.0 * u2 + 1.0,
-            (u3 - 2.0 * u2 + u) * hy,
-            -2.0 * u3 + 3.0 * u2,
-            (u3 - u2) * hy,
-        ];
-        let d = [
-            (6.0 * u2 - 6.0 * u) / hy,
-            3.0 * u2 - 4.0 * u + 1.0,
-            (6.0 * u - 6.0 * u2) / hy,
-            3.0 * u2 - 2.0 * u,
-        ];
+        let (j, h, d) = self.y_weights(y);
         let r0 = &self.data[j * self.nx + i0..j * self.nx + i0 + NL];
         let r1 = &self.data[(j + 1) * self.nx + i0..(j + 1) * self.nx + i0 + NL];
         // Lagrange along x first (four complex sums), then the Hermite combination.
@@ -149,6 +143,46 @@ impl Grid {
             p0 * h[0] + p1 * h[1] + q0 * h[2] + q1 * h[3],
             p0 * d[0] + p1 * d[1] + q0 * d[2] + q1 * d[3],
         )
+    }
+
+    /// Row j below y and the cubic Hermite weights of (f_j, f'_j, f_j+1, f'_j+1) for the value
+    /// (h) and the y-derivative (d).
+    #[inline]
+    fn y_weights(&self, y: f64) -> (usize, [f64; 4], [f64; 4]) {
+        let gy = y / self.hy;
+        // `as usize` truncates and saturates negatives to 0: floor(gy).max(0) for finite gy
+        let j = (gy as usize).min(self.ny - 2);
+        let u = gy - j as f64;
+        let (u2, hy) = (u * u, self.hy);
+        let u3 = u2 * u;
+        let h = [
+            2.0 * u3 - 3.0 * u2 + 1.0,
+            (u3 - 2.0 * u2 + u) * hy,
+            -2.0 * u3 + 3.0 * u2,
+            (u3 - u2) * hy,
+        ];
+        let d = [
+            (6.0 * u2 - 6.0 * u) / hy,
+            3.0 * u2 - 4.0 * u + 1.0,
+            (6.0 * u - 6.0 * u2) / hy,
+            3.0 * u2 - 2.0 * u,
+        ];
+        (j, h, d)
+    }
+
+    /// The Hermite combination in y of rows j, j + 1 at the columns lo..hi: the 1-D arrays
+    /// (f, df/dy)(x_i, y) that `hermite` would form, for many x at one y.
+    fn combine_rows(&self, y: f64, lo: usize, hi: usize, g: &mut Vec<[C64; 2]>) {
+        let (j, h, d) = self.y_weights(y);
+        let r0 = &self.data[j * self.nx + lo..j * self.nx + hi];
+        let r1 = &self.data[(j + 1) * self.nx + lo..(j + 1) * self.nx + hi];
+        g.clear();
+        g.extend(r0.iter().zip(r1).map(|(a, b)| {
+            [
+                a[0] * h[0] + a[1] * h[1] + b[0] * h[2] + b[1] * h[3],
+                a[0] * d[0] + a[1] * d[1] + b[0] * d[2] + b[1] * d[3],
+            ]
+        }));
     }
 
     /// NL x NL Lagrange interpolation of both node quantities, with the y grid reflected at
@@ -205,10 +239,102 @@ pub struct KbarTable {
     cart: Grid,
     /// subsonic: F - Psi on the rows sy < Y_BAND + 3 h of `cart` (near the axis)
     band: Option<Grid>,
+    /// subsonic: `cart` serves r >= rho0
+    rho0: f64,
+    /// subsonic: the nested finer grids around the origin, coarsest first (module doc)
+    finer: Vec<Level>,
     /// F - Psi near the origin (r < rho1): subsonic log-polar (ln r, theta); supersonic
     /// (ln sx, sigma) near the apex (sx < rho1)
     near: Grid,
     rho1: f64,
+}
+
+/// A uniform grid is accurate (value and derivative within ~2e-5 of direct evaluation) from
+/// RHO_RULE spacings from the origin outwards (measured: the largest derivative error on
+/// r in [rho, 30 h], M = 0.5, 0.8, 0.9, Phi = 0.3 ... 2.9, was 1.4e-5 at rho = 30 h, 2.1e-5 at
+/// 20 h, 4.0e-5 at 15 h, 8.9e-5 at 10 h: the homogeneous terms of F near the origin make it
+/// scale-free, so the rule holds for every spacing).
+const RHO_RULE: f64 = 20.0;
+
+/// Number of nested finer grids (spacing halved each time) between the main grid and the
+/// log-polar grid; the log-polar grid then serves r < RHO_RULE h / 2^FINER_LEVELS.
+const FINER_LEVELS: usize = 3;
+
+/// One nested subsonic grid around the origin: F on `cart`, F - Psi on `band` (rows below
+/// y_band + 3 spacings), for rho <= r < its box (the previous level's rho).
+#[derive(Debug, Clone)]
+struct Level {
+    cart: Grid,
+    band: Grid,
+    y_band: f64,
+    rho: f64,
+}
+
+impl Level {
+    /// The level of spacing h covering |sx| <= reach, sy <= reach (plus stencil margins),
+    /// valid from rho = RHO_RULE h outwards.
+    fn build(mach: f64, ut: C64, h: f64, reach: f64, y_band: f64) -> Result<Level> {
+        let nx = (2.0 * reach / h).ceil() as usize + 7;
+        let ny = (reach / h).ceil() as usize + 3;
+        let x0 = -reach - 3.0 * h;
+        let cart = Grid::build(x0, h, nx, h, ny, |x, y| {
+            let v = kbar(x, y, ut, mach)?;
+            Ok([v.k, v.dk_dxi])
+        })?;
+        let band = band_of(&cart, ut, y_band);
+        Ok(Level {
+            cart,
+            band,
+            y_band,
+            rho: RHO_RULE * h,
+        })
+    }
+
+    /// (F, dF/dsy) at (sx, sy): the band with Psi added back below y_band, else `cart`.
+    #[inline]
+    fn eval(&self, ut: C64, sx: f64, sy: f64) -> (C64, C64) {
+        banded(&self.cart, Some(&self.band), self.y_band, ut, sx, sy)
+    }
+
+    fn nodes(&self) -> usize {
+        self.cart.data.len() + self.band.data.len()
+    }
+}
+
+/// The rows sy < y_band + 3 h of `cart` with Psi subtracted (the axis band).
+fn band_of(cart: &Grid, ut: C64, y_band: f64) -> Grid {
+    let (nx, h) = (cart.nx, cart.hy);
+    let nb = ((y_band / h).ceil() as usize + 3).min(cart.ny);
+    let mut band = Grid {
+        ny: nb,
+        data: cart.data[..nb * nx].to_vec(),
+        ..cart.clone_empty()
+    };
+    for (k, d) in band.data.iter_mut().enumerate() {
+        let (l, dl) = psi(ut, cart.x0 + (k % nx) as f64 * cart.hx, (k / nx) as f64 * h);
+        d[0] -= l;
+        d[1] -= dl;
+    }
+    band
+}
+
+/// Subsonic (F, dF/dsy) from a Cartesian grid and its axis band: below y_band the band's
+/// F - Psi plus Psi, else the grid's F (cubic Hermite x Lagrange either way).
+#[inline]
+fn banded(cart: &Grid, band: Option<&Grid>, y_band: f64, ut: C64, sx: f64, sy: f64) -> (C64, C64) {
+    match band {
+        Some(b) if sy < y_band => {
+            let (t, ty) = b.hermite(sx, sy);
+            let (l, dl) = psi(ut, sx, sy);
+            (t + l, ty + dl)
+        }
+        _ => cart.hermite(sx, sy),
+    }
+}
+
+thread_local! {
+    /// `KbarTable::at_strip`'s combined columns (reused across calls on one thread).
+    static COMBINED: std::cell::RefCell<Vec<[C64; 2]>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Supersonic main grid: sy spacing at sx_max is h / SIGMA_REFINE.
@@ -300,11 +426,9 @@ impl KbarTable {
         let aphi = phi.abs();
         let ut = C64::from_polar(1.0, aphi);
         let h = spacing;
-        let rho1 = 30.0 * h;
         let dp = h.min(0.05);
         let u0 = RHO_MIN.ln();
-        let nu = ((rho1.ln() - u0) / dp).ceil() as usize + 4;
-        let (cart, band, near) = if mach < 1.0 {
+        let (cart, band, finer, near, rho0, rho1) = if mach < 1.0 {
             let nx = ((sx_max - sx_min) / h).ceil() as usize + 7;
             let ny = (sy_max / h).ceil() as usize + 2;
             let x0 = sx_min - 3.0 * h;
@@ -312,17 +436,20 @@ impl KbarTable {
                 let v = kbar(x, y, ut, mach)?;
                 Ok([v.k, v.dk_dxi])
             })?;
-            let nb = ((Y_BAND / h).ceil() as usize + 3).min(ny);
-            let mut band = Grid {
-                ny: nb,
-                data: cart.data[..nb * nx].to_vec(),
-                ..cart.clone_empty()
-            };
-            for (k, d) in band.data.iter_mut().enumerate() {
-                let (l, dl) = psi(ut, x0 + (k % nx) as f64 * h, (k / nx) as f64 * h);
-                d[0] -= l;
-                d[1] -= dl;
+            let band = band_of(&cart, ut, Y_BAND);
+            // nested grids of spacing h/2, h/4, ... each reaching out to where the coarser one
+            // becomes accurate (its rho), the axis band narrowed in proportion
+            let rho0 = RHO_RULE * h;
+            let mut finer = Vec::with_capacity(FINER_LEVELS);
+            let (mut hk, mut reach) = (h, rho0);
+            for _ in 0..FINER_LEVELS {
+                hk *= 0.5;
+                let lv = Level::build(mach, ut, hk, reach, Y_BAND * hk / h)?;
+                reach = lv.rho;
+                finer.push(lv);
             }
+            let rho1 = reach;
+            let nu = ((rho1.ln() - u0) / dp).ceil() as usize + 4;
             let nt = (PI / dp).ceil() as usize + 1;
             let ht = PI / (nt - 1) as f64;
             let near = Grid::build(u0, dp, nu, ht, nt, |u, th| {
@@ -336,8 +463,10 @@ impl KbarTable {
                 };
                 node_sub(mach, ut, rho * th.cos(), y)
             })?;
-            (cart, Some(band), near)
+            (cart, Some(band), finer, near, rho0, rho1)
         } else {
+            let rho1 = 30.0 * h;
+            let nu = ((rho1.ln() - u0) / dp).ceil() as usize + 4;
             let bm = (mach * mach - 1.0).sqrt();
             let top = sx_max.max(h);
             let nx = (top / h).ceil() as usize + 4;
@@ -347,7 +476,7 @@ impl KbarTable {
             let nya = (4.0 * (rho1 / bm) / h).ceil().max(5.0) as usize + 1;
             let hsa = 1.0 / (nya - 1) as f64;
             let near = Grid::build(u0, dp, nu, hsa, nya, |u, y| node_sup(mach, ut, u.exp(), y))?;
-            (cart, None, near)
+            (cart, None, Vec::new(), near, rho1, rho1)
         };
         Ok(KbarTable {
             mach,
@@ -360,6 +489,8 @@ impl KbarTable {
             sy_max,
             cart,
             band,
+            rho0,
+            finer,
             near,
             rho1,
         })
@@ -382,7 +513,10 @@ impl KbarTable {
 
     /// Number of grid nodes.
     pub fn nodes(&self) -> usize {
-        self.cart.data.len() + self.near.data.len() + self.band.as_ref().map_or(0, |b| b.data.len())
+        self.cart.data.len()
+            + self.near.data.len()
+            + self.band.as_ref().map_or(0, |b| b.data.len())
+            + self.finer.iter().map(Level::nodes).sum::<usize>()
     }
 
     /// Memory of the node data in bytes (32 per node).
@@ -457,7 +591,63 @@ impl KbarTable {
         } else {
             self.interp_sup(ut, sx, sy)
         };
-        let (k, d) = (f, fy * a);
+        self.finish(f, fy * a)
+    }
+
+    /// `at` for many X at one xi (the pairs of two streamwise strips share xi): in the main
+    /// grid the Hermite combination in sy is formed once per column (`Grid::combine_rows`)
+    /// and each pair does only the Lagrange sum in sx; pairs near the origin, on the axis
+    /// (xi = 0) and supersonic tables go through `at`. Same preconditions as `at`.
+    pub fn at_strip(&self, a: f64, xi: f64, xs: &[f64], out: &mut [KbarValue]) {
+        let sy = a * xi;
+        if self.mach >= 1.0 || sy <= 0.0 || xs.is_empty() {
+            for (o, &x) in out.iter_mut().zip(xs) {
+                *o = self.at(a, x, xi);
+            }
+            return;
+        }
+        let (grid, band) = match &self.band {
+            Some(b) if sy < Y_BAND => (b, true),
+            _ => (&self.cart, false),
+        };
+        let (xmin, xmax) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |m, &x| {
+            (m.0.min(x), m.1.max(x))
+        });
+        let gx = |x: f64| (a * x - grid.x0) / grid.hx;
+        let lo = Grid::start(gx(xmin), grid.nx);
+        let hi = Grid::start(gx(xmax), grid.nx) + NL;
+        COMBINED.with(|g| {
+            let mut g = g.borrow_mut();
+            grid.combine_rows(sy, lo, hi, &mut g);
+            let rho2 = self.rho0 * self.rho0;
+            for (o, &x) in out.iter_mut().zip(xs) {
+                let sx = a * x;
+                if sx * sx + sy * sy < rho2 {
+                    *o = self.at(a, x, xi);
+                    continue;
+                }
+                let t = gx(x);
+                let i0 = Grid::start(t, grid.nx);
+                let w = lagrange6(t - i0 as f64);
+                let c = &g[i0 - lo..i0 - lo + NL];
+                let (mut f, mut fy) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+                for k in 0..NL {
+                    f += c[k][0] * w[k];
+                    fy += c[k][1] * w[k];
+                }
+                if band {
+                    let (l, dl) = psi(self.ut, sx, sy);
+                    f += l;
+                    fy += dl;
+                }
+                *o = self.finish(f, fy * a);
+            }
+        });
+    }
+
+    /// The requested ray's (Kbar, dKbar/dxi) from the stored ray's (conjugated when Phi < 0).
+    #[inline]
+    fn finish(&self, k: C64, d: C64) -> KbarValue {
         if self.conj {
             KbarValue {
                 k: k.conj(),
@@ -476,20 +666,18 @@ impl KbarTable {
             return ((-ut * sx).exp(), C64::new(0.0, 0.0));
         }
         let r2 = sx * sx + sy * sy;
-        if r2 < self.rho1 * self.rho1 {
-            let u = 0.5 * r2.max(RHO_MIN * RHO_MIN).ln();
-            let (t, ty) = self.near.lagrange2(u, sy.atan2(sx));
-            let (l, dl) = psi(ut, sx, sy);
-            return (t + l, ty + dl);
+        if r2 >= self.rho0 * self.rho0 {
+            return banded(&self.cart, self.band.as_ref(), Y_BAND, ut, sx, sy);
         }
-        match &self.band {
-            Some(b) if sy < Y_BAND => {
-                let (t, ty) = b.hermite(sx, sy);
-                let (l, dl) = psi(ut, sx, sy);
-                (t + l, ty + dl)
+        for lv in &self.finer {
+            if r2 >= lv.rho * lv.rho {
+                return lv.eval(ut, sx, sy);
             }
-            _ => self.cart.hermite(sx, sy),
         }
+        let u = 0.5 * r2.max(RHO_MIN * RHO_MIN).ln();
+        let (t, ty) = self.near.lagrange2(u, sy.atan2(sx));
+        let (l, dl) = psi(ut, sx, sy);
+        (t + l, ty + dl)
     }
 
     /// Supersonic (F, dF/dsy): closed form outside the Mach cone, (sx, sigma) grid inside.
@@ -591,7 +779,7 @@ fn lagrange6(t: f64) -> [f64; NL] {
 }
 
 /// Mean time of one table evaluation in ns (for `splane bench`), typical case: M = 0.8, ray
-/// arg(s) = 1.1, |s| = 2, X in [-6, 6], xi in [0, 6], default spacing (the table, 137 k nodes, is
+/// arg(s) = 1.1, |s| = 2, X in [-6, 6], xi in [0, 6], default spacing (the table, 154 k nodes, is
 /// built once, outside the timing).
 pub fn bench_table_eval() -> f64 {
     bench_table_with(6.0, 2.0, default_spacing(0.8))
@@ -672,6 +860,47 @@ mod tests {
                     ek < 1e-4 && ed < 1e-4,
                     "origin phi {phi}: {ek:.1e} {ed:.1e}"
                 );
+            }
+        }
+    }
+
+    /// Every subsonic grid near the origin (main from rho0, the nested finer ones, log-polar)
+    /// against direct evaluation, on points spread over r in [0, 1.2 rho0] and all angles:
+    /// value and derivative within 3e-5 (relative to max(1, |Kbar|), dk / |s|).
+    #[test]
+    fn nested_grids_match_direct() {
+        for &(m, phi) in &[(0.8, 0.3), (0.8, 2.0), (0.8, 2.9), (0.5, 1.3), (0.9, 2.6)] {
+            let h = default_spacing(m);
+            let t = KbarTable::build(m, phi, -3.0, 3.0, 3.0, h).unwrap();
+            let s = C64::from_polar(1.0, phi);
+            let mut worst = vec![(0.0f64, 0.0f64); t.finer.len() + 2];
+            for k in 0..6000 {
+                // r log-uniform in [1e-4 rho0, 1.2 rho0], theta uniform in [0, pi]
+                let r = t.rho0 * 1.2 * 10f64.powf(-4.0 * rnd(k, 0.618_033_988_749_895));
+                let th = PI * rnd(k, 0.414_213_562_373_095);
+                let (x, xi) = (r * th.cos(), r * th.sin());
+                let a = t.eval(x, xi, s).unwrap();
+                let b = kbar(x, xi, s, m).unwrap();
+                let sc = b.k.norm().max(1.0);
+                let lv = if r >= t.rho0 {
+                    0
+                } else {
+                    1 + t.finer.iter().take_while(|l| r < l.rho).count()
+                };
+                let w = &mut worst[lv];
+                w.0 = w.0.max((a.k - b.k).norm() / sc);
+                w.1 = w.1.max((a.dk_dxi - b.dk_dxi).norm() / sc);
+            }
+            let show: Vec<String> = worst
+                .iter()
+                .map(|w| format!("{:.1e}/{:.1e}", w.0, w.1))
+                .collect();
+            eprintln!(
+                "M {m} phi {phi}: value/dk on main, finer, log-polar: {}",
+                show.join(" ")
+            );
+            for (lv, w) in worst.iter().enumerate() {
+                assert!(w.0 < 3e-5 && w.1 < 3e-5, "M {m} phi {phi} grid {lv}: {w:?}");
             }
         }
     }

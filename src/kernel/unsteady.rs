@@ -47,7 +47,7 @@ use crate::C64;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Kbar_p and its derivative with respect to xi = |(y - y0, z - z0)| at fixed X.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct KbarValue {
     pub k: C64,
     pub dk_dxi: C64,

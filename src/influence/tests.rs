@@ -1,0 +1,85 @@
+//! The strip-block unsteady assembly against the pair-by-pair one.
+use super::*;
+use crate::gaf::GafEngine;
+use crate::geometry::Case;
+
+fn engine(file: &str) -> GafEngine {
+    let path = format!("{}/modes/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    GafEngine::from_case(&Case::from_json(&text, file).unwrap()).unwrap()
+}
+
+fn max_diff(a: &[C64], b: &[C64]) -> (f64, f64) {
+    let d = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).norm())
+        .fold(0.0, f64::max);
+    (d, a.iter().map(|x| x.norm()).fold(0.0, f64::max))
+}
+
+/// Strip blocks (`at_strip`) and pair by pair (`at`) give the same C(s) to rounding, from one
+/// table and from a fan, on meshes with image groups (ground effect: 4 groups), a pylon
+/// (vertical strips) and a duct (a ring of inclined strips), in both half planes; and with some
+/// strips marked non-uniform (the mixed path).
+#[test]
+fn strip_blocks_match_pairs() {
+    for file in [
+        "rect_ar4_ground0.5.json",
+        "swept_wing_pylon.json",
+        "duct_vane.json",
+    ] {
+        let eng = engine(file);
+        // the block path is really taken: every strip of these flat-strip meshes is uniform
+        let ns = eng.aic.strips.len();
+        assert!(ns > 0 && eng.aic.ctrl_uniform.iter().all(|&u| u), "{file}");
+        assert!(
+            eng.aic.groups.iter().all(|g| g.uniform.iter().all(|&u| u)),
+            "{file}"
+        );
+        for p in [
+            C64::new(0.05, 0.6),
+            C64::new(-0.3, 0.9),
+            C64::new(-0.2, -0.4),
+        ] {
+            let sb = p / eng.b();
+            let tab = eng.table_for(p, p.norm()).unwrap();
+            let blocks = eng.aic.unsteady_rows(sb, Factor::Table(&tab)).unwrap();
+            let mut pairs = eng.aic.clone();
+            pairs.strips.clear();
+            let by_pair = pairs.unsteady_rows(sb, Factor::Table(&tab)).unwrap();
+            let (d, m) = max_diff(&blocks, &by_pair);
+            eprintln!("{file} p {p}: blocks vs pairs {:.1e} of max {m:.2}", d / m);
+            assert!(d <= 1e-13 * m, "{file} p {p}: {d:e} of {m}");
+            let mut mixed = eng.aic.clone();
+            for u in mixed.ctrl_uniform.iter_mut().step_by(3) {
+                *u = false;
+            }
+            for g in &mut mixed.groups {
+                for u in g.uniform.iter_mut().skip(1).step_by(4) {
+                    *u = false;
+                }
+            }
+            let m2 = mixed.unsteady_rows(sb, Factor::Table(&tab)).unwrap();
+            assert!(
+                max_diff(&m2, &by_pair).0 <= 1e-13 * m,
+                "{file} p {p}: mixed"
+            );
+            // a fan of two rays
+            let t2 = eng
+                .table_for(p * C64::from_polar(1.0, 0.02), p.norm())
+                .unwrap();
+            let tables = [tab.clone(), t2];
+            let sbs = [sb, sb * C64::from_polar(1.0, 0.02)];
+            let fan = || Factor::Fan {
+                tables: &tables,
+                weights: &[0.7, 0.3],
+                sbar: &sbs,
+            };
+            let fb = eng.aic.unsteady_rows(sb, fan()).unwrap();
+            let fp = pairs.unsteady_rows(sb, fan()).unwrap();
+            let (d, m) = max_diff(&fb, &fp);
+            assert!(d <= 1e-13 * m, "{file} p {p} fan: {d:e} of {m}");
+        }
+    }
+}

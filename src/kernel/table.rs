@@ -44,10 +44,12 @@
 //! Default spacing (`default_spacing`): h = min(0.05, 0.25 |1 - M| / M) (M = 0.8: 0.05;
 //! M = 0.9: 0.028; M = 1.2: 0.042). Accuracy (relative to max(1, |Kbar|), dk_dxi scaled by
 //! 1/|s|), measured against direct evaluation on 20 000 quasi-random points of X in [-6, 6],
-//! xi in [0, 6] at |s| = 2 and 0.5 (table sx in [-12, 12], sy <= 12): value <= 2.2e-5 and
-//! dk <= 2.3e-5 subsonic (M = 0.5, 0.8, 0.9; Phi = 0, 1, pi/2, 2, 2.5, 2.9, 3.1, -0.3);
-//! <= 1.4e-6 and <= 3.3e-5 supersonic (M = 1.2, 1.5, 2; Phi = 1, 2.5, 2.8, pi, -1.6). The
-//! error falls like h^4 (value) and h^3 (derivative) on a finer grid.
+//! xi in [0, 6] at |s| = 2 and 0.5 (table sx in [-12, 12], sy <= 12; test `accuracy_survey`,
+//! ignored, run by hand): value <= 1.4e-6 and dk <= 2.2e-5 subsonic (M = 0.5, 0.8, 0.9;
+//! Phi = 0, 1, pi/2, 2, 2.5, 2.9, 3.1, -0.3; before the nested grids the value error reached
+//! 2.2e-5 on the outer log-polar grid); value <= 4.0e-5 (M = 1.2; 6.3e-7 at M = 1.5) and
+//! dk <= 3.3e-5 supersonic (M = 1.2, 1.5, 2; Phi = 1, 2.5, 2.8, pi, -1.6). The error falls
+//! like h^4 (value) and h^3 (derivative) on a finer grid.
 //!
 //! Cost and size: 32 bytes per node. Typical case M = 0.8, |p| <= 2 with b = 1, X in [-6, 6],
 //! xi <= 6 (sx in [-12, 12], sy <= 12, h = 0.05): 487 x 242 main + 13-row axis band + 3 nested
@@ -902,6 +904,71 @@ mod tests {
             for (lv, w) in worst.iter().enumerate() {
                 assert!(w.0 < 3e-5 && w.1 < 3e-5, "M {m} phi {phi} grid {lv}: {w:?}");
             }
+        }
+    }
+
+    /// The survey quoted in the module doc (a measurement, run by hand:
+    /// `cargo test --release --lib accuracy_survey -- --ignored --nocapture`): 20 000 points of
+    /// X in [-6, 6], xi in [0, 6] at |s| = 2 and 0.5 per (M, Phi).
+    #[test]
+    #[ignore]
+    fn accuracy_survey() {
+        let cases: [(f64, &[f64]); 6] = [
+            (
+                0.5,
+                &[
+                    0.0,
+                    1.0,
+                    std::f64::consts::FRAC_PI_2,
+                    2.0,
+                    2.5,
+                    2.9,
+                    3.1,
+                    -0.3,
+                ],
+            ),
+            (
+                0.8,
+                &[
+                    0.0,
+                    1.0,
+                    std::f64::consts::FRAC_PI_2,
+                    2.0,
+                    2.5,
+                    2.9,
+                    3.1,
+                    -0.3,
+                ],
+            ),
+            (
+                0.9,
+                &[
+                    0.0,
+                    1.0,
+                    std::f64::consts::FRAC_PI_2,
+                    2.0,
+                    2.5,
+                    2.9,
+                    3.1,
+                    -0.3,
+                ],
+            ),
+            (1.2, &[1.0, 2.5, 2.8, PI, -1.6]),
+            (1.5, &[1.0, 2.5, 2.8, PI, -1.6]),
+            (2.0, &[1.0, 2.5, 2.8, PI, -1.6]),
+        ];
+        for (m, phis) in cases {
+            let (mut wk, mut wd) = (0.0f64, 0.0f64);
+            for &phi in phis {
+                let t = KbarTable::build(m, phi, -12.0, 12.0, 12.0, default_spacing(m)).unwrap();
+                for a in [2.0, 0.5] {
+                    let s = C64::from_polar(a, phi);
+                    let (ek, ed) = errors(&t, m, s, (-6.0, 6.0), 6.0, 10_000);
+                    wk = wk.max(ek);
+                    wd = wd.max(ed);
+                }
+            }
+            eprintln!("M {m}: value {wk:.1e}, dk {wd:.1e}");
         }
     }
 

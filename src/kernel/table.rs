@@ -252,10 +252,12 @@ pub struct KbarTable {
 }
 
 /// A uniform grid is accurate (value and derivative within ~2e-5 of direct evaluation) from
-/// RHO_RULE spacings from the origin outwards (measured: the largest derivative error on
-/// r in [rho, 30 h], M = 0.5, 0.8, 0.9, Phi = 0.3 ... 2.9, was 1.4e-5 at rho = 30 h, 2.1e-5 at
-/// 20 h, 4.0e-5 at 15 h, 8.9e-5 at 10 h: the homogeneous terms of F near the origin make it
-/// scale-free, so the rule holds for every spacing).
+/// RHO_RULE spacings from the origin outwards. Measured with the main grid used from rho
+/// outwards (log-polar inside), largest derivative error over r < 30 h: M = 0.8, Phi = 0.3,
+/// 1.3, 2, 2.6, 2.9: 1.7e-5 at rho = 30 h, 4.0e-5 at 15 h, 8.9e-5 at 10 h, 3.5e-4 at 6 h; at
+/// rho = 20 h and Phi = 2.9: 1.9e-5 (M = 0.8), 2.1e-5 (M = 0.5), 1.2e-5 (M = 0.9). The
+/// homogeneous terms of F near the origin make the rule scale-free, so it holds for the
+/// nested grids too (test `nested_grids_match_direct`).
 const RHO_RULE: f64 = 20.0;
 
 /// Number of nested finer grids (spacing halved each time) between the main grid and the

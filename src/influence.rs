@@ -153,16 +153,9 @@ impl Factor<'_> {
         }
     }
 
-    /// `eval` without the per-pair checks, after `covers`; `a` from `moduli`. Never fails
-    /// (the Result keeps one row loop for both paths).
+    /// `eval` without the per-pair checks, after `covers`; `a` from `moduli`.
     #[inline]
-    fn at(&self, a: &[f64], x: f64, xi: f64) -> Result<KbarValue> {
-        Ok(self.at_unchecked(a, x, xi))
-    }
-
-    /// `at` without the Result.
-    #[inline]
-    fn at_unchecked(&self, a: &[f64], x: f64, xi: f64) -> KbarValue {
+    fn at(&self, a: &[f64], x: f64, xi: f64) -> KbarValue {
         match self {
             Factor::Table(t) => t.at(a[0], x, xi),
             Factor::Fan {
@@ -302,7 +295,9 @@ impl SteadyAic {
             if self.strips.is_empty() {
                 rows.par_chunks_mut(n)
                     .enumerate()
-                    .try_for_each(|(i, row)| self.row_with(i, row, |x, xi| factor.at(&a, x, xi)))?;
+                    .try_for_each(|(i, row)| {
+                        self.row_with(i, row, |x, xi| Ok(factor.at(&a, x, xi)))
+                    })?;
             } else {
                 // receiver strip by receiver strip: the rows of one strip are contiguous
                 let mut chunks = Vec::with_capacity(self.strips.len());
@@ -404,7 +399,7 @@ impl SteadyAic {
             let (c0, cp0) = (&g.c0[i * n..(i + 1) * n], &g.cp0[i * n..(i + 1) * n]);
             for j in rb.clone() {
                 let (x, xi, dy, dz) = separation(self.ctrl[i], g.load[j]);
-                let kb = factor.at_unchecked(a, x, xi);
+                let kb = factor.at(a, x, xi);
                 row[j] += pair_term(kb, xi, dy, dz, self.normal[i], c0[j], cp0[j]) * g.sign;
             }
         }

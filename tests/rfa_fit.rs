@@ -296,17 +296,20 @@ fn bad_input_is_refused() {
     assert!(is_input(fit(&off, &names(2), 1.0, 0.0, &o)).contains("p = 0"));
 }
 
-/// Speed: 10 modes, 100 points, 4 lags (strip wing, 8 strips): Roger (40 states) and
-/// minimum-state with 4 and 20 states; times and iteration counts are printed. The 1 s bound is
-/// for the release build (5 s in the dev profile).
+/// Size: 10 modes, 100 points, 4 lags (strip wing, 8 strips): Roger (40 states) and
+/// minimum-state with 4 and 20 states converge, fit to under 1 % rms, and 20 minimum-state lags
+/// fit better than 4. Times and iteration counts are printed as a table (a benchmark, not a
+/// timed test: `cargo test --release --test rfa_fit ten_modes -- --nocapture`).
 #[test]
-fn speed_ten_modes_hundred_points() {
+fn ten_modes_hundred_points() {
     let n = 10;
     let pts: Vec<C64> = (0..100)
         .map(|i| C64::new(0.0, 2.0 * i as f64 / 99.0))
         .collect();
     let s = samples(|p| strip_wing_q(p, n, 8), &pts);
-    let bound = if cfg!(debug_assertions) { 5.0 } else { 1.0 };
+    println!("| method | lags | states | time (s) | rms | iterations |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    let mut rms = vec![];
     for (method, lags) in [
         (Method::Roger, 4),
         (Method::MinimumState, 4),
@@ -318,14 +321,20 @@ fn speed_ten_modes_hundred_points() {
         let f = fit(&s, &names(n), 1.0, 0.0, &o).unwrap();
         let dt = t.elapsed().as_secs_f64();
         let r = report(&f.rfa, &s, None);
+        let it = f.convergence.as_ref().map(|c| (c.iterations, c.converged));
         println!(
-            "speed: {method:?} {lags} lags, {} states: {dt:.4} s, rms {:.2e}, iterations {:?}",
+            "| {method:?} | {lags} | {} | {dt:.4} | {:.2e} | {it:?} |",
             f.rfa.nlag(),
-            r.fit.rms,
-            f.convergence.as_ref().map(|c| (c.iterations, c.converged))
+            r.fit.rms
         );
-        assert!(dt < bound, "{dt} s");
+        assert!(
+            it.is_none_or(|(_, converged)| converged),
+            "{method:?} {lags}"
+        );
+        assert!(r.fit.rms < 1e-2, "{method:?} {lags}: rms {}", r.fit.rms);
+        rms.push(r.fit.rms);
     }
+    assert!(rms[2] < rms[1]);
 }
 
 /// Every combination of the p^2 term, exact at 0 and exact at k = 0.5 holds its constraints

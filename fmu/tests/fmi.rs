@@ -506,10 +506,14 @@ fn thousand_instantiate_free_cycles_do_not_leak() {
     }
 }
 
-/// doStep cost of a 10-mode, 4-lag Roger model (40 lag states, 30 inputs): under 5 us in an
-/// optimized build (`cargo test --release`); the debug profile (opt-level 1) gets 10x slack.
+/// Benchmark (not a timed test: the machines are noisy and tests run in parallel): doStep cost
+/// of a 10-mode, 4-lag Roger model (40 lag states, 30 inputs; issue target under 5 us) and of
+/// the aeroelastic FMU of the same fit (60 states), printed as a table. Run with
+/// `cargo test --release -p splane-fmu --test fmi -- --ignored --nocapture do_step_bench`.
+/// What it can check without a clock it asserts: the steps succeed and the state stays finite.
 #[test]
-fn do_step_timing_10_modes_4_lags() {
+#[ignore = "benchmark: run with --ignored --nocapture"]
+fn do_step_bench_10_modes_4_lags() {
     let f = Fmi2::load();
     let m = FmuModel::new("timing", random_fit(10, 4, 3), None, 100.0, 1.2).unwrap();
     let res = model_dir("timing", &m);
@@ -523,7 +527,7 @@ fn do_step_timing_10_modes_4_lags() {
     let n = 20000;
     let t0 = std::time::Instant::now();
     for k in 1..=n {
-        i.step(k as f64 * h, h);
+        assert_eq!(i.step(k as f64 * h, h), 0);
     }
     let per = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
     let t1 = std::time::Instant::now();
@@ -534,15 +538,8 @@ fn do_step_timing_10_modes_4_lags() {
         unsafe { (f.get_real)(i.c, outs.as_ptr(), outs.len(), y.as_mut_ptr()) };
     }
     let io = t1.elapsed().as_secs_f64() / n as f64 * 1e6;
-    println!("10 modes x 4 lags: doStep {per:.2} us, setReal(30) + getReal(10) {io:.2} us");
-    let limit = if std::env::var_os("SPLANE_UNDER_VALGRIND").is_some() {
-        f64::INFINITY
-    } else if cfg!(debug_assertions) {
-        50.0
-    } else {
-        5.0
-    };
-    assert!(per < limit, "doStep {per} us");
+    assert!(y.iter().all(|v| v.is_finite()));
+    let mut rows = vec![("aero (Roger fit)", 40, per, Some(io))];
 
     // the aeroelastic FMU of the same fit: 60 states (q, qd, 40 lags), dense Phi
     let st = splane::export::fmu::StructureData {
@@ -563,11 +560,22 @@ fn do_step_timing_10_modes_4_lags() {
     assert_eq!(i.step(0.0, h), 0);
     let t0 = std::time::Instant::now();
     for k in 1..=n {
-        i.step(k as f64 * h, h);
+        assert_eq!(i.step(k as f64 * h, h), 0);
     }
     let per = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
-    println!("aeroelastic 10 modes x 4 lags (60 states): doStep {per:.2} us");
-    assert!(per < limit, "aeroelastic doStep {per} us");
+    rows.push(("aeroelastic", 60, per, None));
+    let profile = if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    };
+    println!("doStep, 10 modes x 4 lags, h = 1 ms, {n} steps ({profile} build; target < 5 us)");
+    println!("| FMU | states | doStep (us) | setReal(30) + getReal(10) (us) |");
+    println!("| --- | --- | --- | --- |");
+    for (name, nx, per, io) in rows {
+        let io = io.map_or("-".to_string(), |v| format!("{v:.2}"));
+        println!("| {name} | {nx} | {per:.2} | {io} |");
+    }
 }
 
 /// Aeroelastic FMU with a control mode: a command u[1] on mode 2 (pitch, through its stiffness

@@ -34,8 +34,11 @@
 //! Accuracy: the B quadrature (module `bquad`: product integration, exact at s = 0, graded
 //! sub-intervals, 12-point Gauss-Legendre) matches brute-force quadrature and the printed
 //! Eq. 11 to <= 1e-9 relative; Kbar passes Cauchy's formula to 1e-6 and the finite-difference
-//! check of dk_dxi to 1e-6 (tests). Cost: about 20-30 us per evaluation (both profiles), i.e.
-//! use `table::KbarTable` for the N^2 panel pairs.
+//! check of dk_dxi to 1e-6 (tests). Cost: 12-16 us per evaluation on `bench_points` (|s| = 2)
+//! and about 6 us per node of a table build (2026-12-16: 154 k nodes in 0.38-0.54 s on two
+//! threads, against 1.27-1.74 s before the Gauss-Laguerre tail of the rays, the wider
+//! oscillation steps and the algebraic square root of `bquad`), i.e. use `table::KbarTable` for
+//! the N^2 panel pairs.
 mod bquad;
 #[cfg(test)]
 mod tests;
@@ -235,15 +238,22 @@ fn supersonic(x: f64, xi: f64, s: C64, mach: f64) -> KbarValue {
 /// with |s| = 2 in both half planes.
 pub fn bench_direct_eval() -> f64 {
     let pts = bench_points();
-    let t0 = std::time::Instant::now();
-    let mut acc = C64::new(0.0, 0.0);
-    for &(x, xi, s) in &pts {
-        if let Ok(v) = kbar(x, xi, s, 0.8) {
-            acc += v.k;
+    let run = || {
+        let mut acc = C64::new(0.0, 0.0);
+        for &(x, xi, s) in &pts {
+            if let Ok(v) = kbar(x, xi, s, 0.8) {
+                acc += v.k;
+            }
         }
+        std::hint::black_box(acc);
+    };
+    run(); // warm: the quadrature rules are computed on first use
+    let reps = 20;
+    let t0 = std::time::Instant::now();
+    for _ in 0..reps {
+        run();
     }
-    std::hint::black_box(acc);
-    t0.elapsed().as_nanos() as f64 / pts.len() as f64
+    t0.elapsed().as_nanos() as f64 / (reps * pts.len()) as f64
 }
 
 /// Deterministic bench points: X in [-6, 6], xi in [0, 6], s = 2 e^{i phi}.

@@ -6,7 +6,7 @@
 //! `int exp(s v) w dv = exp(s vm) [g(v2) - g(v1)] + int (exp(s v) - exp(s vm)) w dv`,
 //! with the closed-form primitives g of the weights w and Gauss-Legendre for the (small,
 //! smooth) remainder. Sub-intervals are graded by the distance to the singularities of w
-//! (half that distance at most) and limited to 2/|s| for the oscillation of exp(s v).
+//! (half that distance at most) and limited to 4/|s| for the variation of exp(s v) (`STEPS`).
 //!
 //! Rays of the continuation (`ray`) step the same way only until the distance to the singular
 //! set is TAIL_DIST / |s|; the rest, where the weight is smooth on the decay scale 1/|s|, is

@@ -37,9 +37,9 @@ const TAIL_DIST: f64 = 12.0;
 /// Sub-interval lengths: at most `grade` times the distance from the sub-interval's start to
 /// the singular set, and `osc / |s|`.
 #[derive(Clone, Copy)]
-pub(super) struct Steps {
-    pub grade: f64,
-    pub osc: f64,
+struct Steps {
+    grade: f64,
+    osc: f64,
 }
 
 /// The rule used: an interval at most half its start's distance to the singular set (the path
@@ -48,7 +48,7 @@ pub(super) struct Steps {
 /// to degree-23 polynomial accuracy (e^2 2^24 / 24! ~ 2e-16; the earlier rule had |s| h <= 2).
 /// Test `laguerre_tail_matches_stepping` compares with quarter-distance steps, |s| h <= 1 and
 /// no tail: 3e-14.
-pub(super) const STEPS: Steps = Steps {
+const STEPS: Steps = Steps {
     grade: 0.5,
     osc: 4.0,
 };
@@ -343,7 +343,7 @@ pub fn real(s: C64, xi: f64, a: f64, c: f64) -> I35 {
 }
 
 /// `real` with a given step rule.
-pub(super) fn real_with(s: C64, xi: f64, a: f64, c: f64, steps: Steps) -> I35 {
+fn real_with(s: C64, xi: f64, a: f64, c: f64, steps: Steps) -> I35 {
     if a == c {
         return I35::default();
     }
@@ -394,59 +394,43 @@ pub(super) fn real_with(s: C64, xi: f64, a: f64, c: f64, steps: Steps) -> I35 {
 /// where |exp(s t e^{i alpha})| < e^-40. Requires Re(s e^{i alpha}) < 0 and alpha in (0, pi]
 /// with the ray passing above i xi.
 pub fn ray(s: C64, xi: f64, b: f64, alpha: f64) -> I35 {
-    ray_with(s, xi, b, alpha, STEPS)
+    ray_with(s, xi, b, alpha, STEPS, true)
 }
 
-/// `ray` with a given step rule.
-pub(super) fn ray_with(s: C64, xi: f64, b: f64, alpha: f64, steps: Steps) -> I35 {
+/// `ray` with a given step rule, with or without the Gauss-Laguerre tail.
+fn ray_with(s: C64, xi: f64, b: f64, alpha: f64, steps: Steps, with_tail: bool) -> I35 {
     let dir = C64::from_polar(1.0, alpha);
     let kappa = -(s * dir).re;
     let len = 40.0 / kappa;
     let sd = -s.conj() / s.norm();
     // the turn to sd keeps both directions upwards only for Im s >= 0 (sd = e^{i (pi - arg s)})
-    let tail = if (alpha - (PI - s.arg())).abs() < 1e-15 {
+    let tail = if !with_tail {
+        None
+    } else if (alpha - (PI - s.arg())).abs() < 1e-15 {
         Some(dir)
     } else if s.im >= 0.0 {
         Some(sd)
     } else {
         None
     };
-    -path(
-        s,
-        xi,
-        Line {
-            p: C64::new(-b, 0.0),
-            dir,
-            len,
-            kind: PathKind::Ray,
-        },
-        tail,
-        steps,
-    )
+    let line = Line {
+        p: C64::new(-b, 0.0),
+        dir,
+        len,
+        kind: PathKind::Ray,
+    };
+    -path(s, xi, line, tail, steps)
 }
 
 /// `ray` by stepping to the truncation point (no Gauss-Laguerre tail), finer steps than
 /// STEPS: test reference.
 #[cfg(test)]
 fn ray_stepped(s: C64, xi: f64, b: f64, alpha: f64) -> I35 {
-    let dir = C64::from_polar(1.0, alpha);
-    let len = 40.0 / -(s * dir).re;
     let fine = Steps {
         grade: 0.25,
         osc: 1.0,
     };
-    -path(
-        s,
-        xi,
-        Line {
-            p: C64::new(-b, 0.0),
-            dir,
-            len,
-            kind: PathKind::Ray,
-        },
-        None,
-        fine,
-    )
+    ray_with(s, xi, b, alpha, fine, false)
 }
 
 /// Seed Eq. 11 as printed, `B0 = int_0^inf exp(-chi) dr` with

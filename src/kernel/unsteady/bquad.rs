@@ -233,14 +233,15 @@ fn dist(v: C64, xi: f64, kind: PathKind) -> f64 {
 }
 
 /// Distance from the half-line v0 + t d (t >= 0) to the singular set (the segment [-i xi, i xi]
-/// of the ray branch: its ends and v0 itself bound it, the half-line not crossing the segment).
-fn clearance(v0: C64, d: C64, xi: f64, kind: PathKind) -> f64 {
+/// of the ray branch: its ends and v0 itself bound it, the half-line not crossing the segment),
+/// given d0 = dist(v0).
+fn clearance(v0: C64, d: C64, xi: f64, d0: f64) -> f64 {
     let to_line = |q: C64| {
         let t = ((q - v0) * d.conj()).re.max(0.0);
         (q - v0 - d * t).norm_sqr().sqrt()
     };
     let ends = to_line(C64::new(0.0, xi)).min(to_line(C64::new(0.0, -xi)));
-    dist(v0, xi, kind).min(ends)
+    d0.min(ends)
 }
 
 /// The straight path v = p + t dir, t in [0, len] (|dir| = 1), and its branch of S.
@@ -272,15 +273,20 @@ fn path(s: C64, xi: f64, line: Line, tail: Option<C64>, steps: Steps) -> I35 {
     let mut guard = 0;
     while t < len && guard < 100_000 {
         guard += 1;
+        let d1 = dist(v1, xi, kind);
         if let Some(d) = tail {
-            if clearance(v1, d, xi, kind) * snorm >= TAIL_DIST && (d == dir || v1.im > xi) {
+            // clearance <= d1: the cheap test first
+            if d1 * snorm >= TAIL_DIST
+                && clearance(v1, d, xi, d1) * snorm >= TAIL_DIST
+                && (d == dir || v1.im > xi)
+            {
                 let tl = laguerre_tail(s, xi, v1, d, kind);
                 acc.i3 += tl.i3;
                 acc.i5 += tl.i5;
                 break;
             }
         }
-        let h = (steps.grade * dist(v1, xi, kind)).min(hosc).min(len - t);
+        let h = (steps.grade * d1).min(hosc).min(len - t);
         let t2 = if len - t <= h * 1.0000001 { len } else { t + h };
         let h = t2 - t;
         let v2 = p + dir * t2;
@@ -339,16 +345,11 @@ fn laguerre_tail(s: C64, xi: f64, v0: C64, dir: C64, kind: PathKind) -> I35 {
 
 /// int_a^c exp(s v) w dv on the real axis (principal root), a and c in any order.
 pub fn real(s: C64, xi: f64, a: f64, c: f64) -> I35 {
-    real_with(s, xi, a, c, STEPS)
-}
-
-/// `real` with a given step rule.
-fn real_with(s: C64, xi: f64, a: f64, c: f64, steps: Steps) -> I35 {
     if a == c {
         return I35::default();
     }
     if a > c {
-        return -real_with(s, xi, c, a, steps);
+        return -real(s, xi, c, a);
     }
     let mut acc = I35::default();
     let one = C64::new(-1.0, 0.0);
@@ -366,7 +367,7 @@ fn real_with(s: C64, xi: f64, a: f64, c: f64, steps: Steps) -> I35 {
                     kind: PathKind::Real,
                 },
                 None,
-                steps,
+                STEPS,
             );
     }
     if c > 0.0 {
@@ -383,7 +384,7 @@ fn real_with(s: C64, xi: f64, a: f64, c: f64, steps: Steps) -> I35 {
                     kind: PathKind::Real,
                 },
                 None,
-                steps,
+                STEPS,
             );
     }
     acc

@@ -58,7 +58,10 @@
 //! 451 k nodes, 14.4 MB, 1.6 s. Eval (release): main and nested grids ~50 ns, axis band
 //! ~70 ns, log-polar ~90 ns; the direct evaluation ~23 us. `at_strip` serves the pairs of two
 //! streamwise strips, which share xi: the Hermite combination in sy is formed once per grid
-//! column for the whole strip pair and each pair does only the 6-point sum in sx.
+//! column the strip pair's stencils use (in the main grid and in each nested one) and each pair
+//! does only the 6-point sum in sx; `at_strip_fan` does the same for a fan of tables on one node
+//! set, summing the tables' combined columns with the fan weights first (one 6-point sum per
+//! pair for the whole fan).
 use super::unsteady::{check_mach, kbar, KbarValue};
 use crate::error::{input, Result};
 use crate::C64;
@@ -172,19 +175,22 @@ impl Grid {
         (j, h, d)
     }
 
-    /// The Hermite combination in y of rows j, j + 1 at the columns lo..hi: the 1-D arrays
-    /// (f, df/dy)(x_i, y) that `hermite` would form, for many x at one y.
-    fn combine_rows(&self, y: f64, lo: usize, hi: usize, g: &mut Vec<[C64; 2]>) {
+    /// The Hermite combination in y of rows j, j + 1 (the 1-D arrays (f, df/dy)(x_i, y) that
+    /// `hermite` would form, for many x at one y) at the columns lo + c with `need[c]`, times
+    /// `w`, added to `acc[c]` (the strip pairs of a fine table use a few stencils spread over a
+    /// wide range of columns).
+    fn combine_needed(&self, y: f64, lo: usize, need: &[bool], w: f64, acc: &mut [[C64; 2]]) {
         let (j, h, d) = self.y_weights(y);
-        let r0 = &self.data[j * self.nx + lo..j * self.nx + hi];
-        let r1 = &self.data[(j + 1) * self.nx + lo..(j + 1) * self.nx + hi];
-        g.clear();
-        g.extend(r0.iter().zip(r1).map(|(a, b)| {
-            [
-                a[0] * h[0] + a[1] * h[1] + b[0] * h[2] + b[1] * h[3],
-                a[0] * d[0] + a[1] * d[1] + b[0] * d[2] + b[1] * d[3],
-            ]
-        }));
+        let r0 = &self.data[j * self.nx + lo..];
+        let r1 = &self.data[(j + 1) * self.nx + lo..];
+        let (h, d) = (h.map(|v| v * w), d.map(|v| v * w));
+        for (c, acc) in acc.iter_mut().enumerate().take(need.len()) {
+            if need[c] {
+                let (a, b) = (&r0[c], &r1[c]);
+                acc[0] += a[0] * h[0] + a[1] * h[1] + b[0] * h[2] + b[1] * h[3];
+                acc[1] += a[0] * d[0] + a[1] * d[1] + b[0] * d[2] + b[1] * d[3];
+            }
+        }
     }
 
     /// NL x NL Lagrange interpolation of both node quantities, with the y grid reflected at
@@ -337,8 +343,12 @@ fn banded(cart: &Grid, band: Option<&Grid>, y_band: f64, ut: C64, sx: f64, sy: f
 }
 
 thread_local! {
-    /// `KbarTable::at_strip`'s combined columns (reused across calls on one thread).
-    static COMBINED: std::cell::RefCell<Vec<[C64; 2]>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// `strip_sum`'s columns in use.
+    static NEEDED: std::cell::RefCell<Vec<bool>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// `strip_sum`'s per pair: level, first stencil column and offset in its grid.
+    static PAIRS: std::cell::RefCell<Vec<(u8, u32, f64)>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// `strip_sum`'s weighted sum of the tables' combined columns.
+    static FAN_SUM: std::cell::RefCell<Vec<[C64; 2]>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Supersonic main grid: sy spacing at sx_max is h / SIGMA_REFINE.
@@ -598,55 +608,103 @@ impl KbarTable {
         self.finish(f, fy * a)
     }
 
-    /// `at` for many X at one xi (the pairs of two streamwise strips share xi): in the main
-    /// grid the Hermite combination in sy is formed once per column (`Grid::combine_rows`)
-    /// and each pair does only the Lagrange sum in sx; pairs near the origin, on the axis
+    /// `at` for many X at one xi (the pairs of two streamwise strips share xi): in each grid
+    /// that serves some of the pairs (the main grid and the nested finer ones) the Hermite
+    /// combination in sy is formed once per column (`Grid::combine_needed`) and each pair does
+    /// only the Lagrange sum in sx; pairs in the log-polar grid near the origin, on the axis
     /// (xi = 0) and supersonic tables go through `at`. Same preconditions as `at`.
     pub fn at_strip(&self, a: f64, xi: f64, xs: &[f64], out: &mut [KbarValue]) {
-        let sy = a * xi;
-        if self.mach >= 1.0 || sy <= 0.0 || xs.is_empty() {
+        if self.mach >= 1.0 || a * xi <= 0.0 || xs.is_empty() {
             for (o, &x) in out.iter_mut().zip(xs) {
                 *o = self.at(a, x, xi);
             }
             return;
         }
-        let (grid, band) = match &self.band {
-            Some(b) if sy < Y_BAND => (b, true),
-            _ => (&self.cart, false),
+        strip_sum(&[self], &[1.0], a, xi, xs, out);
+    }
+
+    /// Whether `self` and `other` interpolate on the same subsonic nodes (main grid, axis band,
+    /// nested levels and the radii where each takes over) and conjugate alike, so that a
+    /// weighted sum of their interpolants is one interpolation of the summed node values.
+    fn same_nodes(&self, other: &KbarTable) -> bool {
+        let g = |a: &Grid, b: &Grid| {
+            a.x0 == b.x0 && a.hx == b.hx && a.nx == b.nx && a.hy == b.hy && a.ny == b.ny
         };
-        let (xmin, xmax) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |m, &x| {
-            (m.0.min(x), m.1.max(x))
-        });
-        let gx = |x: f64| (a * x - grid.x0) / grid.hx;
-        let lo = Grid::start(gx(xmin), grid.nx);
-        let hi = Grid::start(gx(xmax), grid.nx) + NL;
-        COMBINED.with(|g| {
-            let mut g = g.borrow_mut();
-            grid.combine_rows(sy, lo, hi, &mut g);
-            let rho2 = self.rho0 * self.rho0;
-            for (o, &x) in out.iter_mut().zip(xs) {
-                let sx = a * x;
-                if sx * sx + sy * sy < rho2 {
-                    *o = self.at(a, x, xi);
-                    continue;
-                }
-                let t = gx(x);
-                let i0 = Grid::start(t, grid.nx);
-                let w = lagrange6(t - i0 as f64);
-                let c = &g[i0 - lo..i0 - lo + NL];
-                let (mut f, mut fy) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
-                for k in 0..NL {
-                    f += c[k][0] * w[k];
-                    fy += c[k][1] * w[k];
-                }
-                if band {
-                    let (l, dl) = psi(self.ut, sx, sy);
-                    f += l;
-                    fy += dl;
-                }
-                *o = self.finish(f, fy * a);
+        self.mach < 1.0
+            && other.mach == self.mach
+            && other.conj == self.conj
+            && other.rho0 == self.rho0
+            && g(&self.cart, &other.cart)
+            && match (&self.band, &other.band) {
+                (Some(a), Some(b)) => g(a, b),
+                (None, None) => true,
+                _ => false,
             }
-        });
+            && self.finer.len() == other.finer.len()
+            && self.finer.iter().zip(&other.finer).all(|(a, b)| {
+                a.rho == b.rho && a.y_band == b.y_band && g(&a.cart, &b.cart) && g(&a.band, &b.band)
+            })
+    }
+
+    /// sum_k w_k `at_strip`(tables[k]) for a fan of subsonic tables on one node set
+    /// (`same_nodes`) and one a: the Hermite rows of the tables are summed with the weights
+    /// first, so each pair does one 6-point sum in sx instead of one per table (the Lagrange
+    /// and Hermite weights are the same for every table; interpolation is linear in the node
+    /// values). The axis term Psi of the bands, which depends on each table's ray, is summed
+    /// per pair; pairs in the log-polar grid go through `at` table by table. False (nothing
+    /// written) when the tables do not share their nodes: the caller sums `at_strip` itself.
+    pub fn at_strip_fan(
+        tables: &[&KbarTable],
+        weights: &[f64],
+        a: f64,
+        xi: f64,
+        xs: &[f64],
+        out: &mut [KbarValue],
+    ) -> bool {
+        let first = match tables.first() {
+            Some(t) => *t,
+            None => return false,
+        };
+        if tables.len() != weights.len()
+            || a * xi <= 0.0
+            || xs.is_empty()
+            || !tables.iter().all(|t| first.same_nodes(t))
+        {
+            return false;
+        }
+        strip_sum(tables, weights, a, xi, xs, out);
+        true
+    }
+
+    /// The grid that serves radius r (squared: r2) of a subsonic table: 0 the main grid, l the
+    /// l-th nested level, None the log-polar grid.
+    #[inline]
+    fn level_of(&self, r2: f64) -> Option<usize> {
+        if r2 >= self.rho0 * self.rho0 {
+            return Some(0);
+        }
+        self.finer
+            .iter()
+            .position(|lv| r2 >= lv.rho * lv.rho)
+            .map(|l| l + 1)
+    }
+
+    /// Grid `level` (as `level_of`) for a strip at sy: the band (F - Psi, Psi to add back) below
+    /// its y_band, else the Cartesian grid.
+    fn level_grid(&self, level: usize, sy: f64) -> (&Grid, bool) {
+        if level == 0 {
+            match &self.band {
+                Some(b) if sy < Y_BAND => (b, true),
+                _ => (&self.cart, false),
+            }
+        } else {
+            let lv = &self.finer[level - 1];
+            if sy < lv.y_band {
+                (&lv.band, true)
+            } else {
+                (&lv.cart, false)
+            }
+        }
     }
 
     /// The requested ray's (Kbar, dKbar/dxi) from the stored ray's (conjugated when Phi < 0).
@@ -753,6 +811,110 @@ fn floor_i(g: f64) -> isize {
         k
     }
 }
+
+/// sum_k w_k (Kbar_p, dKbar_p/dxi) of `tables` at (X, xi) for every X of `xs` (the pairs of one
+/// strip pair), for subsonic tables on one node set (`KbarTable::same_nodes`) and a xi > 0.
+/// Each pair's radius picks its grid (`KbarTable::level_of`); per grid used, the Hermite rows
+/// at sy = a xi are combined once over the columns its pairs need, summed over the tables with
+/// the weights, and each pair does one 6-point Lagrange sum in sx (plus the bands' Psi per
+/// table); pairs in the log-polar grid go through `KbarTable::at` per table.
+fn strip_sum(
+    tables: &[&KbarTable],
+    weights: &[f64],
+    a: f64,
+    xi: f64,
+    xs: &[f64],
+    out: &mut [KbarValue],
+) {
+    let first = tables[0];
+    let sy = a * xi;
+    let nlev = (first.finer.len() + 1).min(FINER_LEVELS + 1);
+    // the grid of each level at this sy, and the column range its pairs' stencils use
+    let grids: Vec<(&Grid, bool)> = (0..nlev).map(|l| first.level_grid(l, sy)).collect();
+    let mut range = [(usize::MAX, 0usize); FINER_LEVELS + 1];
+    PAIRS.with(|pr| {
+        let mut pairs = pr.borrow_mut();
+        pairs.clear();
+        // one pass: each pair's level, stencil start and offset in its grid
+        for &x in xs {
+            let sx = a * x;
+            match first.level_of(sx * sx + sy * sy) {
+                Some(l) if l < nlev => {
+                    let g = grids[l].0;
+                    let t = (sx - g.x0) / g.hx;
+                    let i0 = Grid::start(t, g.nx);
+                    range[l] = (range[l].0.min(i0), range[l].1.max(i0 + NL));
+                    pairs.push((l as u8, i0 as u32, t - i0 as f64));
+                }
+                _ => pairs.push((LOG_POLAR, 0, 0.0)),
+            }
+        }
+        for (level, &(lo, hi)) in range.iter().enumerate().take(nlev) {
+            if lo >= hi {
+                continue; // no pair in this grid
+            }
+            let band = grids[level].1;
+            NEEDED.with(|nd| {
+                FAN_SUM.with(|sm| {
+                    let (mut need, mut sum) = (nd.borrow_mut(), sm.borrow_mut());
+                    need.clear();
+                    need.resize(hi - lo, false);
+                    for &(l, i0, _) in pairs.iter() {
+                        if l as usize == level {
+                            let c = i0 as usize - lo;
+                            need[c..c + NL].fill(true);
+                        }
+                    }
+                    sum.clear();
+                    sum.resize(hi - lo, [C64::new(0.0, 0.0); 2]);
+                    for (t, &w) in tables.iter().zip(weights) {
+                        t.level_grid(level, sy)
+                            .0
+                            .combine_needed(sy, lo, &need, w, &mut sum);
+                    }
+                    for ((o, &x), &(l, i0, u)) in out.iter_mut().zip(xs).zip(pairs.iter()) {
+                        if l as usize != level {
+                            continue;
+                        }
+                        let wl = lagrange6(u);
+                        let c = &sum[i0 as usize - lo..i0 as usize - lo + NL];
+                        let (mut f, mut fy) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+                        for k in 0..NL {
+                            f += c[k][0] * wl[k];
+                            fy += c[k][1] * wl[k];
+                        }
+                        if band {
+                            let sx = a * x;
+                            for (tb, &w) in tables.iter().zip(weights) {
+                                let (l, dl) = psi(tb.ut, sx, sy);
+                                f += l * w;
+                                fy += dl * w;
+                            }
+                        }
+                        *o = first.finish(f, fy * a);
+                    }
+                })
+            });
+        }
+        for ((o, &x), _) in out
+            .iter_mut()
+            .zip(xs)
+            .zip(pairs.iter())
+            .filter(|(_, p)| p.0 == LOG_POLAR)
+        {
+            let (mut k, mut dk) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+            for (t, &w) in tables.iter().zip(weights) {
+                let v = t.at(a, x, xi);
+                k += v.k * w;
+                dk += v.dk_dxi * w;
+            }
+            *o = KbarValue { k, dk_dxi: dk };
+        }
+    });
+}
+
+/// `strip_sum`'s mark of a pair served by the log-polar grid.
+const LOG_POLAR: u8 = u8::MAX;
 
 /// Weights of NL-point Lagrange interpolation at t on the nodes 0..NL.
 #[inline]
@@ -1037,6 +1199,87 @@ mod tests {
         let t = KbarTable::build(1.5, 1.0, -2.0, -1.0, 1.0, 0.05).unwrap();
         let a = t.eval(-1.5, 0.5, s).unwrap();
         assert!((a.k - kbar(-1.5, 0.5, s, 1.5).unwrap().k).norm() < 1e-12);
+    }
+
+    /// `at_strip` equals `at` pair by pair, and the fused fan interpolation the weighted sum of
+    /// the tables' `at`, to rounding, on strip pairs whose pairs use every grid (main, axis
+    /// band, nested levels, log-polar); both half planes and a conjugated fan. Tables whose
+    /// nodes differ are declined.
+    #[test]
+    fn fan_strip_equals_sum_of_tables() {
+        let m = 0.8;
+        for phis in [[1.0, 1.03, 1.06], [2.5, 2.53, 2.56], [-0.6, -0.63, -0.66]] {
+            let ts: Vec<KbarTable> = phis
+                .iter()
+                .map(|&p| KbarTable::build(m, p, -3.0, 3.0, 3.0, default_spacing(m)).unwrap())
+                .collect();
+            let refs: Vec<&KbarTable> = ts.iter().collect();
+            let w = [0.2, 0.9, -0.1];
+            let a = 1.7;
+            let xs: Vec<f64> = (0..40).map(|k| -1.6 + 0.08 * k as f64).collect();
+            // a strip pair far from the axis, one in the band, one through the origin region
+            for &xi in &[1.1, 0.2, 0.01] {
+                let mut fused = vec![KbarValue::default(); xs.len()];
+                assert!(KbarTable::at_strip_fan(&refs, &w, a, xi, &xs, &mut fused));
+                // reference: `at` pair by pair (Lagrange in sx first, then Hermite in sy; the
+                // level search of `interp_sub`)
+                let mut one = vec![KbarValue::default(); xs.len()];
+                let mut sum = vec![KbarValue::default(); xs.len()];
+                for (t, &wk) in ts.iter().zip(&w) {
+                    t.at_strip(a, xi, &xs, &mut one);
+                    for ((s, o), &x) in sum.iter_mut().zip(&one).zip(&xs) {
+                        let v = t.at(a, x, xi);
+                        let sc = v.k.norm().max(1.0);
+                        assert!((o.k - v.k).norm() < 1e-13 * sc, "{phis:?} xi {xi} x {x}");
+                        assert!((o.dk_dxi - v.dk_dxi).norm() < 1e-12 * sc * a);
+                        s.k += v.k * wk;
+                        s.dk_dxi += v.dk_dxi * wk;
+                    }
+                }
+                for (f, s) in fused.iter().zip(&sum) {
+                    let sc = s.k.norm().max(1.0);
+                    assert!((f.k - s.k).norm() < 1e-13 * sc, "{phis:?} xi {xi}");
+                    assert!(
+                        (f.dk_dxi - s.dk_dxi).norm() < 1e-12 * sc * a,
+                        "{phis:?} xi {xi}"
+                    );
+                }
+                // every grid was used: the main one, each nested level and the log-polar one
+                let t = &ts[0];
+                let used: Vec<Option<usize>> = xs
+                    .iter()
+                    .map(|&x| t.level_of((a * x).powi(2) + (a * xi).powi(2)))
+                    .collect();
+                if xi == 0.01 {
+                    assert!(used.contains(&None), "log-polar");
+                    for l in 0..=t.finer.len() {
+                        assert!(used.contains(&Some(l)), "level {l}");
+                    }
+                }
+            }
+        }
+        // different nodes (a larger table) or mixed conjugation: declined
+        let t1 = KbarTable::build(m, 1.0, -3.0, 3.0, 3.0, default_spacing(m)).unwrap();
+        let t2 = KbarTable::build(m, 1.03, -4.0, 4.0, 4.0, default_spacing(m)).unwrap();
+        let t3 = KbarTable::build(m, -1.0, -3.0, 3.0, 3.0, default_spacing(m)).unwrap();
+        let mut out = vec![KbarValue::default(); 1];
+        assert!(!KbarTable::at_strip_fan(
+            &[&t1, &t2],
+            &[0.5, 0.5],
+            1.0,
+            0.5,
+            &[0.3],
+            &mut out
+        ));
+        assert!(!KbarTable::at_strip_fan(
+            &[&t1, &t3],
+            &[0.5, 0.5],
+            1.0,
+            0.5,
+            &[0.3],
+            &mut out
+        ));
+        assert_eq!(out[0].k, C64::new(0.0, 0.0));
     }
 
     #[test]

@@ -181,11 +181,10 @@ impl Factor<'_> {
                 tables, weights, ..
             } => {
                 // one interpolation of the weighted node values when the tables share nodes
-                // and |s| (a fan built for one |s|: the usual case)
-                // (the moduli of e^(i Phi_k) |s| differ from |s| by rounding only)
+                // and |s| (a fan built for one |s|, the usual case: the moduli of the nodes
+                // e^(i Phi_k) |s| differ from |s| by rounding only)
                 if a.iter().all(|&ak| (ak - a[0]).abs() <= 1e-12 * a[0]) {
-                    let ts: Vec<&KbarTable> =
-                        tables[..weights.len()].iter().map(|t| &**t).collect();
+                    let ts: Vec<&KbarTable> = tables.iter().map(|t| &**t).collect();
                     if KbarTable::at_strip_fan(&ts, weights, a[0], xi, xs, out) {
                         return;
                     }

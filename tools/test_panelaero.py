@@ -166,12 +166,13 @@ def test_against_panelaero(results):
               f"PanelAero's limit: splane {100 * err_s:.2f} %, PanelAero {100 * err_p:.2f} %")
         # measured 0.78, 1.56, 1.37 % (10 x 20 and 15 x 30)
         assert agree <= 0.025, f"k = {k}: the extrapolated limits differ by {agree:.4f}"
-        if diffs[((10, 20), k)] > 0.05:
+        d10 = diffs[((10, 20), k)]
+        if k < 1.0:
+            assert d10 <= 0.05, f"k = {k}: {d10:.4f} > 0.05"
+        elif d10 > 0.05:
             # measured at k = 1: PanelAero 7.0 %, splane 4.1 % from PanelAero's own limit
             assert err_p > 0.05, f"k = {k}: PanelAero is within 5 % of its limit ({err_p:.4f})"
             assert err_s < err_p, f"k = {k}: splane farther from the limit ({err_s:.4f})"
-        else:
-            assert diffs[((10, 20), k)] <= 0.05
 
 
 def richardson(coarse, fine, r):

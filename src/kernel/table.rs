@@ -830,7 +830,8 @@ fn strip_sum(
     let sy = a * xi;
     let nlev = (first.finer.len() + 1).min(FINER_LEVELS + 1);
     // the grid of each level at this sy, and the column range its pairs' stencils use
-    let grids: Vec<(&Grid, bool)> = (0..nlev).map(|l| first.level_grid(l, sy)).collect();
+    let grids: [(&Grid, bool); FINER_LEVELS + 1] =
+        std::array::from_fn(|l| first.level_grid(l.min(nlev - 1), sy));
     let mut range = [(usize::MAX, 0usize); FINER_LEVELS + 1];
     PAIRS.with(|pr| {
         let mut pairs = pr.borrow_mut();

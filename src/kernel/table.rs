@@ -343,11 +343,11 @@ fn banded(cart: &Grid, band: Option<&Grid>, y_band: f64, ut: C64, sx: f64, sy: f
 }
 
 thread_local! {
-    /// `strip_sum`'s columns in use.
+    /// `at_strip_fan`'s columns in use.
     static NEEDED: std::cell::RefCell<Vec<bool>> = const { std::cell::RefCell::new(Vec::new()) };
-    /// `strip_sum`'s per pair: level, first stencil column and offset in its grid.
+    /// `at_strip_fan`'s per pair: level, first stencil column and offset in its grid.
     static PAIRS: std::cell::RefCell<Vec<(u8, u32, f64)>> = const { std::cell::RefCell::new(Vec::new()) };
-    /// `strip_sum`'s weighted sum of the tables' combined columns.
+    /// `at_strip_fan`'s weighted sum of the tables' combined columns.
     static FAN_SUM: std::cell::RefCell<Vec<[C64; 2]>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
@@ -614,13 +614,13 @@ impl KbarTable {
     /// only the Lagrange sum in sx; pairs in the log-polar grid near the origin, on the axis
     /// (xi = 0) and supersonic tables go through `at`. Same preconditions as `at`.
     pub fn at_strip(&self, a: f64, xi: f64, xs: &[f64], out: &mut [KbarValue]) {
-        if self.mach >= 1.0 || a * xi <= 0.0 || xs.is_empty() {
+        // a fan of one table (weight 1: the sums are exact); declined for supersonic tables,
+        // the axis xi = 0 and no pairs
+        if !Self::at_strip_fan(&[self], &[1.0], a, xi, xs, out) {
             for (o, &x) in out.iter_mut().zip(xs) {
                 *o = self.at(a, x, xi);
             }
-            return;
         }
-        strip_sum(&[self], &[1.0], a, xi, xs, out);
     }
 
     /// Whether `self` and `other` interpolate on the same subsonic nodes (main grid, axis band,
@@ -651,8 +651,10 @@ impl KbarTable {
     /// first, so each pair does one 6-point sum in sx instead of one per table (the Lagrange
     /// and Hermite weights are the same for every table; interpolation is linear in the node
     /// values). The axis term Psi of the bands, which depends on each table's ray, is summed
-    /// per pair; pairs in the log-polar grid go through `at` table by table. False (nothing
-    /// written) when the tables do not share their nodes: the caller sums `at_strip` itself.
+    /// per pair; pairs in the log-polar grid go through `at` table by table. Each pair's radius
+    /// picks its grid (`level_of`); per grid used, only the columns its pairs' stencils need
+    /// are combined. False (nothing written) when the tables do not share their nodes, for
+    /// supersonic tables, xi = 0 or no pairs: the caller sums `at_strip` (or `at`) itself.
     pub fn at_strip_fan(
         tables: &[&KbarTable],
         weights: &[f64],
@@ -672,7 +674,91 @@ impl KbarTable {
         {
             return false;
         }
-        strip_sum(tables, weights, a, xi, xs, out);
+        let sy = a * xi;
+        let nlev = (first.finer.len() + 1).min(FINER_LEVELS + 1);
+        // the grid of each level at this sy, and the column range its pairs' stencils use
+        let grids: [(&Grid, bool); FINER_LEVELS + 1] =
+            std::array::from_fn(|l| first.level_grid(l.min(nlev - 1), sy));
+        let mut range = [(usize::MAX, 0usize); FINER_LEVELS + 1];
+        PAIRS.with(|pr| {
+            let mut pairs = pr.borrow_mut();
+            pairs.clear();
+            // one pass: each pair's level, stencil start and offset in its grid
+            for &x in xs {
+                let sx = a * x;
+                match first.level_of(sx * sx + sy * sy) {
+                    Some(l) if l < nlev => {
+                        let g = grids[l].0;
+                        let t = (sx - g.x0) / g.hx;
+                        let i0 = Grid::start(t, g.nx);
+                        range[l] = (range[l].0.min(i0), range[l].1.max(i0 + NL));
+                        pairs.push((l as u8, i0 as u32, t - i0 as f64));
+                    }
+                    _ => pairs.push((LOG_POLAR, 0, 0.0)),
+                }
+            }
+            for (level, &(lo, hi)) in range.iter().enumerate().take(nlev) {
+                if lo >= hi {
+                    continue; // no pair in this grid
+                }
+                let band = grids[level].1;
+                NEEDED.with(|nd| {
+                    FAN_SUM.with(|sm| {
+                        let (mut need, mut sum) = (nd.borrow_mut(), sm.borrow_mut());
+                        need.clear();
+                        need.resize(hi - lo, false);
+                        for &(l, i0, _) in pairs.iter() {
+                            if l as usize == level {
+                                let c = i0 as usize - lo;
+                                need[c..c + NL].fill(true);
+                            }
+                        }
+                        sum.clear();
+                        sum.resize(hi - lo, [C64::new(0.0, 0.0); 2]);
+                        for (t, &w) in tables.iter().zip(weights) {
+                            t.level_grid(level, sy)
+                                .0
+                                .combine_needed(sy, lo, &need, w, &mut sum);
+                        }
+                        for ((o, &x), &(l, i0, u)) in out.iter_mut().zip(xs).zip(pairs.iter()) {
+                            if l as usize != level {
+                                continue;
+                            }
+                            let wl = lagrange6(u);
+                            let c = &sum[i0 as usize - lo..i0 as usize - lo + NL];
+                            let (mut f, mut fy) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+                            for k in 0..NL {
+                                f += c[k][0] * wl[k];
+                                fy += c[k][1] * wl[k];
+                            }
+                            if band {
+                                let sx = a * x;
+                                for (tb, &w) in tables.iter().zip(weights) {
+                                    let (l, dl) = psi(tb.ut, sx, sy);
+                                    f += l * w;
+                                    fy += dl * w;
+                                }
+                            }
+                            *o = first.finish(f, fy * a);
+                        }
+                    })
+                });
+            }
+            for ((o, &x), _) in out
+                .iter_mut()
+                .zip(xs)
+                .zip(pairs.iter())
+                .filter(|(_, p)| p.0 == LOG_POLAR)
+            {
+                let (mut k, mut dk) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+                for (t, &w) in tables.iter().zip(weights) {
+                    let v = t.at(a, x, xi);
+                    k += v.k * w;
+                    dk += v.dk_dxi * w;
+                }
+                *o = KbarValue { k, dk_dxi: dk };
+            }
+        });
         true
     }
 
@@ -812,109 +898,7 @@ fn floor_i(g: f64) -> isize {
     }
 }
 
-/// sum_k w_k (Kbar_p, dKbar_p/dxi) of `tables` at (X, xi) for every X of `xs` (the pairs of one
-/// strip pair), for subsonic tables on one node set (`KbarTable::same_nodes`) and a xi > 0.
-/// Each pair's radius picks its grid (`KbarTable::level_of`); per grid used, the Hermite rows
-/// at sy = a xi are combined once over the columns its pairs need, summed over the tables with
-/// the weights, and each pair does one 6-point Lagrange sum in sx (plus the bands' Psi per
-/// table); pairs in the log-polar grid go through `KbarTable::at` per table.
-fn strip_sum(
-    tables: &[&KbarTable],
-    weights: &[f64],
-    a: f64,
-    xi: f64,
-    xs: &[f64],
-    out: &mut [KbarValue],
-) {
-    let first = tables[0];
-    let sy = a * xi;
-    let nlev = (first.finer.len() + 1).min(FINER_LEVELS + 1);
-    // the grid of each level at this sy, and the column range its pairs' stencils use
-    let grids: [(&Grid, bool); FINER_LEVELS + 1] =
-        std::array::from_fn(|l| first.level_grid(l.min(nlev - 1), sy));
-    let mut range = [(usize::MAX, 0usize); FINER_LEVELS + 1];
-    PAIRS.with(|pr| {
-        let mut pairs = pr.borrow_mut();
-        pairs.clear();
-        // one pass: each pair's level, stencil start and offset in its grid
-        for &x in xs {
-            let sx = a * x;
-            match first.level_of(sx * sx + sy * sy) {
-                Some(l) if l < nlev => {
-                    let g = grids[l].0;
-                    let t = (sx - g.x0) / g.hx;
-                    let i0 = Grid::start(t, g.nx);
-                    range[l] = (range[l].0.min(i0), range[l].1.max(i0 + NL));
-                    pairs.push((l as u8, i0 as u32, t - i0 as f64));
-                }
-                _ => pairs.push((LOG_POLAR, 0, 0.0)),
-            }
-        }
-        for (level, &(lo, hi)) in range.iter().enumerate().take(nlev) {
-            if lo >= hi {
-                continue; // no pair in this grid
-            }
-            let band = grids[level].1;
-            NEEDED.with(|nd| {
-                FAN_SUM.with(|sm| {
-                    let (mut need, mut sum) = (nd.borrow_mut(), sm.borrow_mut());
-                    need.clear();
-                    need.resize(hi - lo, false);
-                    for &(l, i0, _) in pairs.iter() {
-                        if l as usize == level {
-                            let c = i0 as usize - lo;
-                            need[c..c + NL].fill(true);
-                        }
-                    }
-                    sum.clear();
-                    sum.resize(hi - lo, [C64::new(0.0, 0.0); 2]);
-                    for (t, &w) in tables.iter().zip(weights) {
-                        t.level_grid(level, sy)
-                            .0
-                            .combine_needed(sy, lo, &need, w, &mut sum);
-                    }
-                    for ((o, &x), &(l, i0, u)) in out.iter_mut().zip(xs).zip(pairs.iter()) {
-                        if l as usize != level {
-                            continue;
-                        }
-                        let wl = lagrange6(u);
-                        let c = &sum[i0 as usize - lo..i0 as usize - lo + NL];
-                        let (mut f, mut fy) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
-                        for k in 0..NL {
-                            f += c[k][0] * wl[k];
-                            fy += c[k][1] * wl[k];
-                        }
-                        if band {
-                            let sx = a * x;
-                            for (tb, &w) in tables.iter().zip(weights) {
-                                let (l, dl) = psi(tb.ut, sx, sy);
-                                f += l * w;
-                                fy += dl * w;
-                            }
-                        }
-                        *o = first.finish(f, fy * a);
-                    }
-                })
-            });
-        }
-        for ((o, &x), _) in out
-            .iter_mut()
-            .zip(xs)
-            .zip(pairs.iter())
-            .filter(|(_, p)| p.0 == LOG_POLAR)
-        {
-            let (mut k, mut dk) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
-            for (t, &w) in tables.iter().zip(weights) {
-                let v = t.at(a, x, xi);
-                k += v.k * w;
-                dk += v.dk_dxi * w;
-            }
-            *o = KbarValue { k, dk_dxi: dk };
-        }
-    });
-}
-
-/// `strip_sum`'s mark of a pair served by the log-polar grid.
+/// `at_strip_fan`'s mark of a pair served by the log-polar grid.
 const LOG_POLAR: u8 = u8::MAX;
 
 /// Weights of NL-point Lagrange interpolation at t on the nodes 0..NL.

@@ -30,7 +30,7 @@ mod solve;
 mod tests;
 pub use solve::{
     solve_complex, solve_complex_f64, solve_complex_rows, solve_complex_rows_f64, solve_real,
-    solve_real_f64, MIXED_MIN_N,
+    solve_real_f64, solve_real_rows, solve_real_rows_f64, MIXED_MIN_N,
 };
 
 /// Steady matrices of one image group, row-major N x N (row = receiver, column = source panel).
@@ -262,16 +262,31 @@ impl SteadyAic {
     /// The steady AIC C(0) = sum_g sign_g C_0,g as a faer matrix.
     pub fn steady_matrix(&self) -> Mat<f64> {
         let n = self.n;
-        // sum the groups row-major (sequential), then one blocked transposed copy
-        let mut rows = vec![0.0; n * n];
-        for g in &self.groups {
-            for (r, c) in rows.iter_mut().zip(&g.c0) {
-                *r += g.sign * c;
-            }
-        }
-        faer::MatRef::from_column_major_slice(&rows, n, n)
+        faer::MatRef::from_column_major_slice(&self.steady_rows(), n, n)
             .transpose()
             .to_owned()
+    }
+
+    /// C(0) = sum_g sign_g C_0,g row-major (row = receiver), as `solve_real_rows` takes it:
+    /// borrowed when there is one group of sign +1 (no image), else summed in parallel. (The
+    /// copies `steady_matrix` makes cost as much as the LU at N = 4000: page faults of fresh
+    /// memory are this machine's slowest memory operation.)
+    pub fn steady_rows(&self) -> std::borrow::Cow<'_, [f64]> {
+        let n = self.n;
+        match self.groups.as_slice() {
+            [g] if g.sign == 1.0 => std::borrow::Cow::Borrowed(&g.c0),
+            groups => {
+                let mut rows = vec![0.0; n * n];
+                rows.par_chunks_mut(n).enumerate().for_each(|(i, row)| {
+                    for g in groups {
+                        for (r, c) in row.iter_mut().zip(&g.c0[i * n..(i + 1) * n]) {
+                            *r += g.sign * c;
+                        }
+                    }
+                });
+                std::borrow::Cow::Owned(rows)
+            }
+        }
     }
 
     /// C(s) (seed Eq. 5) at s_bar = s / U.

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{input, Result};
 use crate::geometry::{Case, Mesh, Symmetry};
-use crate::influence::{solve_real, SteadyAic};
+use crate::influence::{solve_real_rows, SteadyAic};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StripLoad {
@@ -64,7 +64,7 @@ pub fn reference(case: &Case, mesh: &Mesh) -> (f64, f64, [f64; 3]) {
 
 /// dCp for given normalwash w/U at the control points (several columns at once).
 pub fn dcp_for_normalwash(aic: &SteadyAic, w: &Mat<f64>) -> Result<Mat<f64>> {
-    let p = solve_real(aic.steady_matrix(), w)?;
+    let p = solve_real_rows(&aic.steady_rows(), aic.n, w)?;
     Ok(Mat::from_fn(p.nrows(), p.ncols(), |i, j| 2.0 * p[(i, j)]))
 }
 

@@ -6,7 +6,7 @@ use splane::error::{input, Result};
 use splane::gaf::GafEngine;
 use splane::geometry::{Case, Mesh};
 use splane::influence::{
-    solve_complex_rows, solve_complex_rows_f64, solve_real_f64, Factor, SteadyAic,
+    solve_complex_rows, solve_complex_rows_f64, solve_real_rows_f64, Factor, SteadyAic,
 };
 use splane::C64;
 
@@ -75,7 +75,7 @@ pub fn run(args: &Args) -> Result<()> {
         let t_asm = t.elapsed().as_secs_f64();
         let w = splane::steady::alpha_normalwash(&mesh);
         let t = Instant::now();
-        let _ = solve_real_f64(aic.steady_matrix(), &w)?;
+        let _ = solve_real_rows_f64(&aic.steady_rows(), aic.n, &w)?;
         let t_sol64 = t.elapsed().as_secs_f64();
         let t = Instant::now();
         let _ = splane::steady::dcp_for_normalwash(&aic, &w)?;

@@ -13,8 +13,10 @@
 //! the step x <- x + LU32^{-1} r contracts the error by about cond(C) eps_32, i.e. it converges
 //! while cond(C) is well below 1/eps_32 = 1.7e7. Influence matrices of panel methods are far
 //! from that (the diagonal dominates); the tests check an ill-conditioned matrix falls back.
-use faer::linalg::solvers::Solve;
-use faer::{Mat, MatRef};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::perm::PermRef;
+use faer::{get_global_parallelism, Mat, MatMut, MatRef};
 use rayon::prelude::*;
 
 use super::linalg_pool;
@@ -30,6 +32,51 @@ pub const MIXED_MIN_N: usize = 800;
 /// Refinement steps before the fallback (dsgesv / zcgesv: ITERMAX = 30; the influence
 /// matrices of the tests need 1-3).
 const REFINE_MAX: usize = 30;
+
+/// P A = L U by partial pivoting, L and U packed in the matrix they were factored in (faer's
+/// lower layer, `lu_in_place`). The high-level `partial_piv_lu` copies A first and then moves
+/// U into a second matrix: two more N^2 allocations, and fresh memory is expensive here (its
+/// page faults cost about five times a pass over the same bytes: 0.1 s per 128 MB).
+pub struct PackedLu<T> {
+    lu: Mat<T>,
+    fwd: Vec<usize>,
+    bwd: Vec<usize>,
+}
+
+impl<T: faer::traits::ComplexField> PackedLu<T> {
+    /// Factor `a` in place (square).
+    pub fn factor(mut a: Mat<T>) -> PackedLu<T> {
+        let n = a.nrows();
+        let par = get_global_parallelism();
+        let (mut fwd, mut bwd) = (vec![0usize; n], vec![0usize; n]);
+        let req = factor::lu_in_place_scratch::<usize, T>(n, n, par, Default::default());
+        factor::lu_in_place(
+            a.as_mut(),
+            &mut fwd,
+            &mut bwd,
+            par,
+            MemStack::new(&mut MemBuffer::new(req)),
+            Default::default(),
+        );
+        PackedLu { lu: a, fwd, bwd }
+    }
+
+    /// Overwrite `rhs` with op(A)^-1 rhs, op(A) = A^T if `transpose` else A.
+    pub fn solve_in_place(&self, transpose: bool, rhs: MatMut<T>) {
+        let n = self.lu.nrows();
+        let par = get_global_parallelism();
+        let perm = PermRef::new_checked(&self.fwd, &self.bwd, n);
+        let req = solve::solve_in_place_scratch::<usize, T>(n, rhs.ncols(), par);
+        let mut buf = MemBuffer::new(req);
+        let stack = MemStack::new(&mut buf);
+        let lu = self.lu.as_ref();
+        if transpose {
+            solve::solve_transpose_in_place(lu, lu, perm, rhs, par, stack);
+        } else {
+            solve::solve_in_place(lu, lu, perm, rhs, par, stack);
+        }
+    }
+}
 
 /// A double-precision working type and its single-precision partner.
 pub trait Mixed: faer::traits::ComplexField + Copy + Send + Sync {
@@ -103,15 +150,11 @@ pub fn refine<T: Mixed>(a: MatRef<T>, transpose: bool, w: &Mat<T>) -> Option<Mat
     if !a32.col_iter().all(|c| c.iter().all(|&z| T::finite_low(z))) {
         return None; // beyond single precision's range
     }
-    let lu = a32.partial_piv_lu();
+    let lu = PackedLu::factor(a32);
     let cte = inf_norm(a, transpose) * f64::EPSILON * (n as f64).sqrt();
     let solve32 = |r: &Mat<T>| {
-        let r32 = Mat::<T::Low>::from_fn(n, r.ncols(), |i, j| r[(i, j)].low());
-        let d = if transpose {
-            lu.solve_transpose(&r32)
-        } else {
-            lu.solve(&r32)
-        };
+        let mut d = Mat::<T::Low>::from_fn(n, r.ncols(), |i, j| r[(i, j)].low());
+        lu.solve_in_place(transpose, d.as_mut());
         Mat::<T>::from_fn(n, r.ncols(), |i, j| T::high(d[(i, j)]))
     };
     let op = if transpose { a.transpose() } else { a };
@@ -126,7 +169,7 @@ pub fn refine<T: Mixed>(a: MatRef<T>, transpose: bool, w: &Mat<T>) -> Option<Mat
             op,
             x.as_ref(),
             T::minus_one(),
-            faer::get_global_parallelism(),
+            get_global_parallelism(),
         );
         let worst = worst_residual(&x, &r, cte);
         if worst <= 1.0 {
@@ -203,9 +246,13 @@ fn solve_with<T: Mixed>(c: MatRef<T>, transpose: bool, w: &Mat<T>, what: &str) -
     lu_f64(if transpose { c.transpose() } else { c }, w, what)
 }
 
-/// Solve C X = W by a double-precision faer partial-pivoting LU.
+/// Solve C X = W by a double-precision partial-pivoting LU of a copy of C.
 fn lu_f64<T: Mixed>(c: MatRef<T>, w: &Mat<T>, what: &str) -> Result<Mat<T>> {
-    let x = linalg_pool().install(|| c.partial_piv_lu().solve(w));
+    let x = linalg_pool().install(|| {
+        let mut x = w.clone();
+        PackedLu::factor(c.to_owned()).solve_in_place(false, x.as_mut());
+        x
+    });
     check_finite(x, what)
 }
 
@@ -235,6 +282,26 @@ pub fn solve_complex(c: Mat<C64>, w: &Mat<C64>) -> Result<Mat<C64>> {
 /// Solve C X = W by the double-precision LU only.
 pub fn solve_complex_f64(c: Mat<C64>, w: &Mat<C64>) -> Result<Mat<C64>> {
     lu_f64(c.as_ref(), w, AIC)
+}
+
+/// Solve the real system C X = W, C row-major (`SteadyAic::steady_rows`): mixed precision
+/// from N = MIXED_MIN_N, no copy of C beyond the LU's own.
+pub fn solve_real_rows(rows: &[f64], n: usize, w: &Mat<f64>) -> Result<Mat<f64>> {
+    solve_with(
+        MatRef::from_column_major_slice(rows, n, n),
+        true,
+        w,
+        STEADY_AIC,
+    )
+}
+
+/// Solve the real system C X = W, C row-major, by the double-precision LU only.
+pub fn solve_real_rows_f64(rows: &[f64], n: usize, w: &Mat<f64>) -> Result<Mat<f64>> {
+    lu_f64(
+        MatRef::from_column_major_slice(rows, n, n).transpose(),
+        w,
+        STEADY_AIC,
+    )
 }
 
 /// Solve the real system C X = W: mixed precision from N = MIXED_MIN_N.

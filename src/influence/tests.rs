@@ -83,3 +83,49 @@ fn strip_blocks_match_pairs() {
         }
     }
 }
+
+/// `steady_rows` is C(0) = sum_g sign_g C_0,g row-major: summed (antisymmetric motion in
+/// ground effect: four image groups, two of sign -1) and borrowed for a single group (a mesh without images), both equal
+/// to the unsteady assembly at s = 0 and to `steady_matrix` element by element.
+#[test]
+fn steady_rows_is_the_signed_group_sum() {
+    for (file, sym, ngroups) in [
+        ("rect_ar4_ground0.5.json", "\"antisymmetric\"", 4),
+        ("duct_vane.json", "", 1),
+    ] {
+        let path = format!("{}/modes/{file}", env!("CARGO_MANIFEST_DIR"));
+        let mut text = std::fs::read_to_string(&path).unwrap();
+        if !sym.is_empty() {
+            text = text.replace("\"symmetric\"", sym);
+        }
+        let eng = GafEngine::from_case(&Case::from_json(&text, file).unwrap()).unwrap();
+        let aic = &eng.aic;
+        let n = aic.n;
+        assert_eq!(aic.groups.len(), ngroups, "{file}");
+        let rows = aic.steady_rows();
+        assert_eq!(
+            matches!(rows, std::borrow::Cow::Borrowed(_)),
+            ngroups == 1,
+            "{file}"
+        );
+        if ngroups > 1 {
+            assert!(aic.groups.iter().any(|g| g.sign < 0.0), "{file}");
+        }
+        let at0 = aic
+            .unsteady_rows(C64::new(0.0, 0.0), Factor::Direct)
+            .unwrap();
+        let m = aic.steady_matrix();
+        for i in 0..n {
+            for j in 0..n {
+                let sum: f64 = aic.groups.iter().map(|g| g.sign * g.c0[i * n + j]).sum();
+                let r = rows[i * n + j];
+                assert!(
+                    (r - sum).abs() <= 1e-15 * (1.0 + sum.abs()),
+                    "{file} {i} {j}"
+                );
+                assert!((r - at0[i * n + j].re).abs() <= 1e-15 * (1.0 + r.abs()));
+                assert_eq!(r, m[(i, j)], "{file} {i} {j}");
+            }
+        }
+    }
+}

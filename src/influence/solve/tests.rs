@@ -19,6 +19,13 @@ fn rhs(n: usize, m: usize) -> Mat<C64> {
     })
 }
 
+/// max |a_ij|
+fn maxabs(a: &Mat<C64>) -> f64 {
+    a.col_iter()
+        .flat_map(|c| c.iter().map(|z| z.norm()).collect::<Vec<_>>())
+        .fold(0.0, f64::max)
+}
+
 /// max |a - b| / max |b|
 fn rel(a: &Mat<C64>, b: &Mat<C64>) -> f64 {
     let mut e = 0.0f64;
@@ -55,6 +62,68 @@ fn mixed_matches_double() {
     let wr = Mat::<f64>::from_fn(n, 2, |i, j| w[(i, j)].re);
     let y64 = solve_real_f64(cr.clone(), &wr).unwrap();
     let y = solve_real(cr, &wr).unwrap();
+    let e = (0..n)
+        .flat_map(|i| (0..2).map(move |j| (i, j)))
+        .map(|(i, j)| (y[(i, j)] - y64[(i, j)]).abs())
+        .fold(0.0, f64::max);
+    assert!(e < 1e-13, "{e:e}");
+}
+
+/// The packed LU solves A x = b and A^T x = b: residuals checked by an independent matrix
+/// product (not by faer's own LU), complex and real, with pivoting forced (zero leading
+/// diagonal).
+#[test]
+fn packed_lu_solves_both_ways() {
+    let n = 150;
+    let mut c = aic_like(n);
+    c[(0, 0)] = C64::new(0.0, 0.0);
+    let w = rhs(n, 3);
+    for transpose in [false, true] {
+        let lu = PackedLu::factor(c.clone());
+        let mut x = w.clone();
+        lu.solve_in_place(transpose, x.as_mut());
+        let op = if transpose { c.transpose() } else { c.as_ref() };
+        let mut r = w.clone();
+        faer::linalg::matmul::matmul(
+            r.as_mut(),
+            faer::Accum::Add,
+            op,
+            x.as_ref(),
+            C64::new(-1.0, 0.0),
+            faer::Par::Seq,
+        );
+        let e = maxabs(&r) / maxabs(&w);
+        assert!(e < 1e-13, "transpose {transpose}: {e:e}");
+        let cr = Mat::<f64>::from_fn(n, n, |i, j| c[(i, j)].re + c[(i, j)].im);
+        let wr = Mat::<f64>::from_fn(n, 2, |i, j| w[(i, j)].re);
+        let mut y = wr.clone();
+        PackedLu::factor(cr.clone()).solve_in_place(transpose, y.as_mut());
+        let opr = if transpose {
+            cr.transpose()
+        } else {
+            cr.as_ref()
+        };
+        let res = &wr - opr * &y;
+        let e = res
+            .col_iter()
+            .flat_map(|c| c.iter().map(|z| z.abs()).collect::<Vec<_>>());
+        let e = e.fold(0.0, f64::max);
+        assert!(e < 1e-12, "real, transpose {transpose}: {e:e}");
+    }
+}
+
+/// The real row-major solvers (`SteadyAic::steady_rows`) give the column-major answer: the
+/// double-precision one bit for bit (same matrix, same LU), the mixed one to 1e-13.
+#[test]
+fn real_rows_match_columns() {
+    let n = MIXED_MIN_N + 50;
+    let c = aic_like(n);
+    let cr = Mat::<f64>::from_fn(n, n, |i, j| c[(i, j)].re);
+    let rows: Vec<f64> = (0..n * n).map(|k| cr[(k / n, k % n)]).collect();
+    let w = Mat::<f64>::from_fn(n, 2, |i, j| (i as f64 * 0.37 + j as f64).sin());
+    let y64 = solve_real_f64(cr.clone(), &w).unwrap();
+    assert!(solve_real_rows_f64(&rows, n, &w).unwrap() == y64);
+    let y = solve_real_rows(&rows, n, &w).unwrap();
     let e = (0..n)
         .flat_map(|i| (0..2).map(move |j| (i, j)))
         .map(|(i, j)| (y[(i, j)] - y64[(i, j)]).abs())

@@ -45,6 +45,8 @@ pub struct ImageGroup {
     /// rounding), so that every pair with a receiver strip of common (y, z) has one xi (that
     /// of the strip's first load point).
     pub uniform: Vec<bool>,
+    /// Per strip: the chordwise step of its load points' x if it is constant (`x_step`).
+    pub load_dx: Vec<Option<f64>>,
 }
 
 /// The steady influence of a mesh at one Mach number, kept for the unsteady assembly.
@@ -61,6 +63,27 @@ pub struct SteadyAic {
     pub strips: Vec<std::ops::Range<usize>>,
     /// Per strip: whether its control points share (y, z).
     pub ctrl_uniform: Vec<bool>,
+    /// Per strip: the chordwise step of its control points' x if it is constant.
+    pub ctrl_dx: Vec<Option<f64>>,
+}
+
+/// The constant step of the points' x (to 1e-12 of the step), None if the spacing varies or
+/// there are fewer than two points. Where a receiver strip and a source strip have the same
+/// step, X_ij = x_i - x_j depends on i - j only (to rounding): the strip pair's
+/// na + nb - 1 distinct separations stand for its na nb pairs (`SteadyAic::strip_rows`).
+fn x_step(pts: &[[f64; 3]]) -> Option<f64> {
+    let d = pts.get(1)?[0] - pts[0][0];
+    let ok = d != 0.0
+        && pts
+            .windows(2)
+            .all(|w| ((w[1][0] - w[0][0]) - d).abs() <= 1e-12 * d.abs());
+    ok.then_some(d)
+}
+
+/// Whether two strips' chordwise steps are equal (to 1e-12), so that their pairs' X form a
+/// Toeplitz pattern.
+fn same_step(a: Option<f64>, b: Option<f64>) -> bool {
+    matches!((a, b), (Some(a), Some(b)) if (a - b).abs() <= 1e-12 * a.abs())
 }
 
 /// Whether all points share (y, z) to rounding (1e-12 relative): the centroids of a tapered
@@ -238,16 +261,19 @@ impl SteadyAic {
                     .map(|p| strips[p.strip].map_point(p.centroid))
                     .collect();
                 let uniform = ranges.iter().map(|r| same_yz(&load[r.clone()])).collect();
+                let load_dx = ranges.iter().map(|r| x_step(&load[r.clone()])).collect();
                 ImageGroup {
                     sign: strips.first().map(|s| s.sign).unwrap_or(1.0),
                     c0,
                     cp0,
                     load,
                     uniform,
+                    load_dx,
                 }
             })
             .collect();
         let ctrl_uniform = ranges.iter().map(|r| same_yz(&ctrl[r.clone()])).collect();
+        let ctrl_dx = ranges.iter().map(|r| x_step(&ctrl[r.clone()])).collect();
         SteadyAic {
             n,
             mach,
@@ -256,6 +282,7 @@ impl SteadyAic {
             normal,
             strips: ranges,
             ctrl_uniform,
+            ctrl_dx,
         }
     }
 
@@ -379,26 +406,37 @@ impl SteadyAic {
                     continue;
                 }
                 let (_, xi, dy, dz) = separation(self.ctrl[ra.start], g.load[rb.start]);
+                let (na, nb) = (ra.len(), rb.len());
+                // equal chordwise steps: Kbar at the na + nb - 1 separations X(i - j), each
+                // taken from a pair that has it (i - j = d: (d, 0) or (0, -d)); else per pair
+                let toeplitz = na > 1 && nb > 1 && same_step(self.ctrl_dx[sa], g.load_dx[sb]);
                 xs.clear();
-                for i in ra.clone() {
-                    xs.extend(rb.clone().map(|j| self.ctrl[i][0] - g.load[j][0]));
+                if toeplitz {
+                    let x =
+                        |i: usize, j: usize| self.ctrl[ra.start + i][0] - g.load[rb.start + j][0];
+                    xs.extend((1..nb).rev().map(|j| x(0, j)));
+                    xs.extend((0..na).map(|i| x(i, 0)));
+                } else {
+                    for i in ra.clone() {
+                        xs.extend(rb.clone().map(|j| self.ctrl[i][0] - g.load[j][0]));
+                    }
                 }
                 vals.resize(xs.len(), KbarValue::default());
                 factor.at_strip(a, xi, &xs, &mut vals, &mut tmp);
-                let nb = rb.len();
+                // index of pair (ii, jj) in vals
+                let at = |ii: usize, jj: usize| {
+                    if toeplitz {
+                        ii + nb - 1 - jj
+                    } else {
+                        ii * nb + jj
+                    }
+                };
                 for (ii, i) in ra.clone().enumerate() {
                     let row = &mut chunk[ii * n..(ii + 1) * n];
                     let (c0, cp0) = (&g.c0[i * n..(i + 1) * n], &g.cp0[i * n..(i + 1) * n]);
                     for (jj, j) in rb.clone().enumerate() {
-                        let t = pair_term(
-                            vals[ii * nb + jj],
-                            xi,
-                            dy,
-                            dz,
-                            self.normal[i],
-                            c0[j],
-                            cp0[j],
-                        );
+                        let t =
+                            pair_term(vals[at(ii, jj)], xi, dy, dz, self.normal[i], c0[j], cp0[j]);
                         row[j] += t * g.sign;
                     }
                 }

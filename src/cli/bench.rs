@@ -21,17 +21,35 @@ pub struct Args {
     /// The s-plane point p (RE,IM) for the unsteady timings
     #[arg(long, default_value = "-0.2,0.8", allow_hyphen_values = true)]
     pub p: String,
+    /// Tip chord over root chord of the wing (1: rectangular; below 1 the strips' chordwise
+    /// steps differ and every panel pair's Kbar is interpolated, see README, Benchmarks)
+    #[arg(long, default_value_t = 1.0)]
+    pub taper: f64,
 }
 
-/// A full-span AR 4 rectangular wing with about n panels (nc x ns, ns = 2.5 nc).
-pub fn bench_case(n: usize, mach: f64) -> Case {
+/// A full-span wing of span 4, root chord 1 and the given taper (1: rectangular, AR 4), with
+/// about n panels (nc x ns, ns = 2.5 nc).
+pub fn bench_case(n: usize, mach: f64, taper: f64) -> Case {
     let nc = ((n as f64 / 2.5).sqrt().round() as usize).max(2);
     let ns = (n / nc).max(2);
+    let segments = if taper == 1.0 {
+        format!(
+            r#"{{"root_le": [0, -2, 0], "root_chord": 1, "tip_le": [0, 2, 0], "tip_chord": 1,
+               "nchord": {nc}, "nspan": {ns}}}"#
+        )
+    } else {
+        // left tip to root, root to right tip
+        let (nl, nr) = (ns / 2, ns - ns / 2);
+        format!(
+            r#"{{"root_le": [0, -2, 0], "root_chord": {taper}, "tip_le": [0, 0, 0],
+               "tip_chord": 1, "nchord": {nc}, "nspan": {nl}}},
+               {{"root_le": [0, 0, 0], "root_chord": 1, "tip_le": [0, 2, 0],
+               "tip_chord": {taper}, "nchord": {nc}, "nspan": {nr}}}"#
+        )
+    };
     let text = format!(
         r#"{{"name": "bench-{n}", "flow": {{"mach": {mach}, "ref_length": 0.5}},
-        "surfaces": [{{"name": "wing", "kind": "wing", "segments": [{{
-          "root_le": [0, -2, 0], "root_chord": 1, "tip_le": [0, 2, 0], "tip_chord": 1,
-          "nchord": {nc}, "nspan": {ns}}}]}}],
+        "surfaces": [{{"name": "wing", "kind": "wing", "segments": [{segments}]}}],
         "modes": [{{"name": "heave", "kind": "heave"}},
                   {{"name": "pitch", "kind": "pitch", "point": [0.25, 0, 0]}}]}}"#
     );
@@ -48,9 +66,13 @@ pub fn run(args: &Args) -> Result<()> {
     if ns.iter().any(|&n| n < 8) {
         return Err(input("--n: panel counts must be at least 8"));
     }
+    if !(args.taper > 0.0 && args.taper <= 1.0) {
+        return Err(input("--taper: give a ratio in (0, 1]"));
+    }
     println!(
-        "splane bench: M = {}, p = {p}, {} threads (times in s)",
+        "splane bench: M = {}, taper {}, p = {p}, {} threads (times in s)",
         args.mach,
+        args.taper,
         rayon::current_num_threads()
     );
     println!(
@@ -68,7 +90,7 @@ pub fn run(args: &Args) -> Result<()> {
         "Q/st 64"
     );
     for n in ns {
-        let case = bench_case(n, args.mach);
+        let case = bench_case(n, args.mach, args.taper);
         let mesh = Mesh::build(&case)?;
         let t = Instant::now();
         let aic = SteadyAic::assemble(&mesh, case.flow.mach);

@@ -18,8 +18,8 @@ fn max_diff(a: &[C64], b: &[C64]) -> (f64, f64) {
     (d, a.iter().map(|x| x.norm()).fold(0.0, f64::max))
 }
 
-/// Strip blocks (`at_strip`) and pair by pair (`at`) give the same C(s) to rounding, from one
-/// table and from a fan, on meshes with image groups (ground effect: 4 groups), a pylon
+/// Strip blocks (`at_strip`, with and without the equal-step shortcut) and pair by pair
+/// (`at`) give the same C(s) to rounding, from one table and from a fan, on meshes with image groups (ground effect: 4 groups), a pylon
 /// (vertical strips) and a duct (a ring of inclined strips), in both half planes; and with some
 /// strips marked non-uniform (the mixed path).
 #[test]
@@ -37,6 +37,10 @@ fn strip_blocks_match_pairs() {
             eng.aic.groups.iter().all(|g| g.uniform.iter().all(|&u| u)),
             "{file}"
         );
+        // and the equal-step shortcut too: some strip pairs share a chordwise step
+        let steps = |d: &[Option<f64>]| d.iter().filter(|d| d.is_some()).count();
+        assert!(steps(&eng.aic.ctrl_dx) > ns / 2, "{file}");
+        assert!(steps(&eng.aic.groups[0].load_dx) > ns / 2, "{file}");
         for p in [
             C64::new(0.05, 0.6),
             C64::new(-0.3, 0.9),
@@ -51,9 +55,19 @@ fn strip_blocks_match_pairs() {
             let (d, m) = max_diff(&blocks, &by_pair);
             eprintln!("{file} p {p}: blocks vs pairs {:.1e} of max {m:.2}", d / m);
             assert!(d <= 1e-13 * m, "{file} p {p}: {d:e} of {m}");
+            // and without the equal-step (Toeplitz) shortcut: every strip pair's na nb
+            // separations interpolated one by one
+            let mut no_steps = eng.aic.clone();
+            no_steps.ctrl_dx.iter_mut().for_each(|d| *d = None);
+            let full = no_steps.unsteady_rows(sb, Factor::Table(&tab)).unwrap();
+            let (d, _) = max_diff(&blocks, &full);
+            assert!(d <= 1e-13 * m, "{file} p {p}: Toeplitz {d:e} of {m}");
             let mut mixed = eng.aic.clone();
             for u in mixed.ctrl_uniform.iter_mut().step_by(3) {
                 *u = false;
+            }
+            for d in mixed.ctrl_dx.iter_mut().step_by(2) {
+                *d = None;
             }
             for g in &mut mixed.groups {
                 for u in g.uniform.iter_mut().skip(1).step_by(4) {

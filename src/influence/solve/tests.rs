@@ -69,8 +69,7 @@ fn mixed_matches_double() {
     assert!(e < 1e-13, "{e:e}");
 }
 
-/// The packed LU solves A x = b and A^T x = b: residuals checked by an independent matrix
-/// product (not by faer's own LU), complex and real, with pivoting forced (zero leading
+/// The packed LU solves A x = b and A^T x = b: residuals checked by plain loops (not by faer), complex and real, with pivoting forced (zero leading
 /// diagonal).
 #[test]
 fn packed_lu_solves_both_ways() {
@@ -82,16 +81,13 @@ fn packed_lu_solves_both_ways() {
         let lu = PackedLu::factor(c.clone());
         let mut x = w.clone();
         lu.solve_in_place(transpose, x.as_mut());
-        let op = if transpose { c.transpose() } else { c.as_ref() };
-        let mut r = w.clone();
-        faer::linalg::matmul::matmul(
-            r.as_mut(),
-            faer::Accum::Add,
-            op,
-            x.as_ref(),
-            C64::new(-1.0, 0.0),
-            faer::Par::Seq,
-        );
+        // r = w - op(c) x by plain loops
+        let r = Mat::<C64>::from_fn(n, 3, |i, k| {
+            let ax: C64 = (0..n)
+                .map(|j| if transpose { c[(j, i)] } else { c[(i, j)] } * x[(j, k)])
+                .sum();
+            w[(i, k)] - ax
+        });
         let e = maxabs(&r) / maxabs(&w);
         assert!(e < 1e-13, "transpose {transpose}: {e:e}");
         let cr = Mat::<f64>::from_fn(n, n, |i, j| c[(i, j)].re + c[(i, j)].im);

@@ -1248,22 +1248,17 @@ mod tests {
         let t2 = KbarTable::build(m, 1.03, -4.0, 4.0, 4.0, default_spacing(m)).unwrap();
         let t3 = KbarTable::build(m, -1.0, -3.0, 3.0, 3.0, default_spacing(m)).unwrap();
         let mut out = vec![KbarValue::default(); 1];
-        assert!(!KbarTable::at_strip_fan(
-            &[&t1, &t2],
-            &[0.5, 0.5],
-            1.0,
-            0.5,
-            &[0.3],
-            &mut out
-        ));
-        assert!(!KbarTable::at_strip_fan(
-            &[&t1, &t3],
-            &[0.5, 0.5],
-            1.0,
-            0.5,
-            &[0.3],
-            &mut out
-        ));
+        for other in [&t2, &t3] {
+            let fan = [&t1, other];
+            assert!(!KbarTable::at_strip_fan(
+                &fan,
+                &[0.5, 0.5],
+                1.0,
+                0.5,
+                &[0.3],
+                &mut out
+            ));
+        }
         assert_eq!(out[0].k, C64::new(0.0, 0.0));
     }
 

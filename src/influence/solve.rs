@@ -33,43 +33,55 @@ pub const MIXED_MIN_N: usize = 800;
 /// matrices of the tests need 1-3).
 const REFINE_MAX: usize = 30;
 
-/// P A = L U by partial pivoting, L and U packed in the matrix they were factored in (faer's
-/// lower layer, `lu_in_place`). The high-level `partial_piv_lu` copies A first and then moves
-/// U into a second matrix: two more N^2 allocations, and fresh memory is expensive here (its
-/// page faults cost about five times a pass over the same bytes: 0.1 s per 128 MB).
+/// P A = L U by partial pivoting, L and U packed in the column-major buffer A was copied into
+/// (faer's lower layer, `lu_in_place`). The high-level `partial_piv_lu` copies A on one thread
+/// and then moves U into a second matrix: more N^2 allocations, and fresh memory is expensive
+/// here (its page faults cost about five times a pass over the same bytes: 0.1 s per 128 MB),
+/// so the one copy made here is filled by all threads (`par_copy`).
 pub struct PackedLu<T> {
-    lu: Mat<T>,
+    lu: Vec<T>,
+    n: usize,
     fwd: Vec<usize>,
     bwd: Vec<usize>,
 }
 
-impl<T: faer::traits::ComplexField> PackedLu<T> {
-    /// Factor `a` in place (square).
-    pub fn factor(mut a: Mat<T>) -> PackedLu<T> {
-        let n = a.nrows();
+impl<T: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send + Sync> PackedLu<T> {
+    /// Factor a copy of the square matrix `a`.
+    pub fn factor(a: MatRef<T>) -> PackedLu<T> {
+        PackedLu::factor_buffer(par_copy(a, |z| z), a.nrows())
+    }
+
+    /// Factor the n x n matrix held column-major in `lu`, in place.
+    pub fn factor_buffer(mut lu: Vec<T>, n: usize) -> PackedLu<T> {
+        assert_eq!(
+            lu.len(),
+            n * n,
+            "PackedLu: buffer of {} for n = {n}",
+            lu.len()
+        );
         let par = get_global_parallelism();
         let (mut fwd, mut bwd) = (vec![0usize; n], vec![0usize; n]);
         let req = factor::lu_in_place_scratch::<usize, T>(n, n, par, Default::default());
         factor::lu_in_place(
-            a.as_mut(),
+            MatMut::from_column_major_slice_mut(&mut lu, n, n),
             &mut fwd,
             &mut bwd,
             par,
             MemStack::new(&mut MemBuffer::new(req)),
             Default::default(),
         );
-        PackedLu { lu: a, fwd, bwd }
+        PackedLu { lu, n, fwd, bwd }
     }
 
     /// Overwrite `rhs` with op(A)^-1 rhs, op(A) = A^T if `transpose` else A.
     pub fn solve_in_place(&self, transpose: bool, rhs: MatMut<T>) {
-        let n = self.lu.nrows();
+        let n = self.n;
         let par = get_global_parallelism();
         let perm = PermRef::new_checked(&self.fwd, &self.bwd, n);
         let req = solve::solve_in_place_scratch::<usize, T>(n, rhs.ncols(), par);
         let mut buf = MemBuffer::new(req);
         let stack = MemStack::new(&mut buf);
-        let lu = self.lu.as_ref();
+        let lu = MatRef::from_column_major_slice(&self.lu, n, n);
         if transpose {
             solve::solve_transpose_in_place(lu, lu, perm, rhs, par, stack);
         } else {
@@ -78,9 +90,30 @@ impl<T: faer::traits::ComplexField> PackedLu<T> {
     }
 }
 
+/// Column-major, contiguous copy of `a` with `f` applied to every entry, columns filled in
+/// parallel: the fresh buffer (zeroed by the allocator, so not yet touched) is faulted in by
+/// every thread. One thread spent 0.13-0.23 s converting a 4000 x 4000 C(s) to single
+/// precision, most of it in page faults.
+pub fn par_copy<T, U>(a: MatRef<T>, f: impl Fn(T) -> U + Sync) -> Vec<U>
+where
+    T: Copy + Sync,
+    U: bytemuck::Zeroable + Send,
+{
+    let m = a.nrows();
+    let mut out = bytemuck::zeroed_vec::<U>(m * a.ncols());
+    if m > 0 {
+        out.par_chunks_mut(m).enumerate().for_each(|(j, dst)| {
+            for (d, &z) in dst.iter_mut().zip(a.col(j).iter()) {
+                *d = f(z);
+            }
+        });
+    }
+    out
+}
+
 /// A double-precision working type and its single-precision partner.
-pub trait Mixed: faer::traits::ComplexField + Copy + Send + Sync {
-    type Low: faer::traits::ComplexField + Copy + Send + Sync;
+pub trait Mixed: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send + Sync {
+    type Low: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send + Sync;
     fn low(self) -> Self::Low;
     fn high(l: Self::Low) -> Self;
     /// |z|, by sqrt (not hypot: this runs N^2 times)
@@ -146,12 +179,15 @@ pub fn refine<T: Mixed>(a: MatRef<T>, transpose: bool, w: &Mat<T>) -> Option<Mat
         return None;
     }
     // (callers skip N < MIXED_MIN_N; `refine` itself takes any N)
-    let a32 = Mat::<T::Low>::from_fn(n, n, |i, j| a[(i, j)].low());
-    if !a32.col_iter().all(|c| c.iter().all(|&z| T::finite_low(z))) {
-        return None; // beyond single precision's range
-    }
-    let lu = PackedLu::factor(a32);
-    let cte = inf_norm(a, transpose) * f64::EPSILON * (n as f64).sqrt();
+    let (a32, col_sums) = low_copy(a)?;
+    let lu = PackedLu::factor_buffer(a32, n);
+    // ||op(A)||_inf: the rows of A^T are the columns of A
+    let norm = if transpose {
+        col_sums.into_iter().fold(0.0, f64::max)
+    } else {
+        max_row_sum(a)
+    };
+    let cte = norm * f64::EPSILON * (n as f64).sqrt();
     let solve32 = |r: &Mat<T>| {
         let mut d = Mat::<T::Low>::from_fn(n, r.ncols(), |i, j| r[(i, j)].low());
         lu.solve_in_place(transpose, d.as_mut());
@@ -185,24 +221,48 @@ pub fn refine<T: Mixed>(a: MatRef<T>, transpose: bool, w: &Mat<T>) -> Option<Mat
     None
 }
 
-/// ||op(A)||_inf, the largest row sum of |a_ij| of op(A).
-fn inf_norm<T: Mixed>(a: MatRef<T>, transpose: bool) -> f64 {
-    let n = a.nrows();
-    let cols: Vec<usize> = (0..a.ncols()).collect();
-    if transpose {
-        // rows of A^T are the columns of A
-        cols.par_iter()
-            .map(|&j| a.col(j).iter().map(|z| z.modulus()).sum::<f64>())
-            .reduce(|| 0.0, f64::max)
-    } else {
-        let mut sums = vec![0.0; n];
-        for j in cols {
-            for (s, z) in sums.iter_mut().zip(a.col(j).iter()) {
-                *s += z.modulus();
+/// The single-precision copy of A (column-major, contiguous, filled in parallel as in
+/// `par_copy`) and A's column sums of |a_ij|, in one pass over A; None when an entry is beyond
+/// single precision's range.
+fn low_copy<T: Mixed>(a: MatRef<T>) -> Option<(Vec<T::Low>, Vec<f64>)> {
+    let m = a.nrows();
+    let mut low = bytemuck::zeroed_vec::<T::Low>(m * a.ncols());
+    let mut sums = vec![0.0; a.ncols()];
+    let finite = low
+        .par_chunks_mut(m)
+        .zip(sums.par_iter_mut())
+        .enumerate()
+        .all(|(j, (dst, sum))| {
+            let mut ok = true;
+            for (d, &z) in dst.iter_mut().zip(a.col(j).iter()) {
+                *d = z.low();
+                ok &= T::finite_low(*d);
+                *sum += z.modulus();
             }
+            ok
+        });
+    finite.then_some((low, sums))
+}
+
+/// ||A||_inf, the largest row sum of |a_ij|, by columns in parallel.
+fn max_row_sum<T: Mixed>(a: MatRef<T>) -> f64 {
+    let n = a.nrows();
+    let add_col = |mut sums: Vec<f64>, j: usize| {
+        for (s, z) in sums.iter_mut().zip(a.col(j).iter()) {
+            *s += z.modulus();
         }
-        sums.into_iter().fold(0.0, f64::max)
-    }
+        sums
+    };
+    let add = |mut x: Vec<f64>, y: Vec<f64>| {
+        x.iter_mut().zip(&y).for_each(|(a, b)| *a += b);
+        x
+    };
+    (0..a.ncols())
+        .into_par_iter()
+        .fold(|| vec![0.0; n], add_col)
+        .reduce(|| vec![0.0; n], add)
+        .into_iter()
+        .fold(0.0, f64::max)
 }
 
 /// Max over columns of ||r_j||_inf / (||x_j||_inf cte) (infinite when x is not finite).
@@ -243,14 +303,15 @@ fn solve_with<T: Mixed>(c: MatRef<T>, transpose: bool, w: &Mat<T>, what: &str) -
             return Ok(x);
         }
     }
-    lu_f64(if transpose { c.transpose() } else { c }, w, what)
+    lu_f64(c, transpose, w, what)
 }
 
-/// Solve C X = W by a double-precision partial-pivoting LU of a copy of C.
-fn lu_f64<T: Mixed>(c: MatRef<T>, w: &Mat<T>, what: &str) -> Result<Mat<T>> {
+/// Solve op(C) X = W (op as in `refine`) by a double-precision partial-pivoting LU of a copy
+/// of C as stored (for op = transpose, the LU of C and a transposed solve: no strided copy).
+fn lu_f64<T: Mixed>(c: MatRef<T>, transpose: bool, w: &Mat<T>, what: &str) -> Result<Mat<T>> {
     let x = linalg_pool().install(|| {
         let mut x = w.clone();
-        PackedLu::factor(c.to_owned()).solve_in_place(false, x.as_mut());
+        PackedLu::factor(c).solve_in_place(transpose, x.as_mut());
         x
     });
     check_finite(x, what)
@@ -267,11 +328,7 @@ pub fn solve_complex_rows(rows: &[C64], n: usize, w: &Mat<C64>) -> Result<Mat<C6
 
 /// Solve C X = W, C row-major, by the double-precision LU only.
 pub fn solve_complex_rows_f64(rows: &[C64], n: usize, w: &Mat<C64>) -> Result<Mat<C64>> {
-    lu_f64(
-        MatRef::from_column_major_slice(rows, n, n).transpose(),
-        w,
-        AIC,
-    )
+    lu_f64(MatRef::from_column_major_slice(rows, n, n), true, w, AIC)
 }
 
 /// Solve C X = W: mixed precision from N = MIXED_MIN_N.
@@ -281,7 +338,7 @@ pub fn solve_complex(c: Mat<C64>, w: &Mat<C64>) -> Result<Mat<C64>> {
 
 /// Solve C X = W by the double-precision LU only.
 pub fn solve_complex_f64(c: Mat<C64>, w: &Mat<C64>) -> Result<Mat<C64>> {
-    lu_f64(c.as_ref(), w, AIC)
+    lu_f64(c.as_ref(), false, w, AIC)
 }
 
 /// Solve the real system C X = W, C row-major (`SteadyAic::steady_rows`): mixed precision
@@ -298,7 +355,8 @@ pub fn solve_real_rows(rows: &[f64], n: usize, w: &Mat<f64>) -> Result<Mat<f64>>
 /// Solve the real system C X = W, C row-major, by the double-precision LU only.
 pub fn solve_real_rows_f64(rows: &[f64], n: usize, w: &Mat<f64>) -> Result<Mat<f64>> {
     lu_f64(
-        MatRef::from_column_major_slice(rows, n, n).transpose(),
+        MatRef::from_column_major_slice(rows, n, n),
+        true,
         w,
         STEADY_AIC,
     )
@@ -311,7 +369,7 @@ pub fn solve_real(c: Mat<f64>, w: &Mat<f64>) -> Result<Mat<f64>> {
 
 /// Solve the real system C X = W by the double-precision LU only.
 pub fn solve_real_f64(c: Mat<f64>, w: &Mat<f64>) -> Result<Mat<f64>> {
-    lu_f64(c.as_ref(), w, STEADY_AIC)
+    lu_f64(c.as_ref(), false, w, STEADY_AIC)
 }
 
 #[cfg(test)]

@@ -78,7 +78,7 @@ fn packed_lu_solves_both_ways() {
     c[(0, 0)] = C64::new(0.0, 0.0);
     let w = rhs(n, 3);
     for transpose in [false, true] {
-        let lu = PackedLu::factor(c.clone());
+        let lu = PackedLu::factor(c.as_ref());
         let mut x = w.clone();
         lu.solve_in_place(transpose, x.as_mut());
         // r = w - op(c) x by plain loops
@@ -93,7 +93,7 @@ fn packed_lu_solves_both_ways() {
         let cr = Mat::<f64>::from_fn(n, n, |i, j| c[(i, j)].re + c[(i, j)].im);
         let wr = Mat::<f64>::from_fn(n, 2, |i, j| w[(i, j)].re);
         let mut y = wr.clone();
-        PackedLu::factor(cr.clone()).solve_in_place(transpose, y.as_mut());
+        PackedLu::factor(cr.as_ref()).solve_in_place(transpose, y.as_mut());
         let opr = if transpose {
             cr.transpose()
         } else {
@@ -108,8 +108,9 @@ fn packed_lu_solves_both_ways() {
     }
 }
 
-/// The real row-major solvers (`SteadyAic::steady_rows`) give the column-major answer: the
-/// double-precision one bit for bit (same matrix, same LU), the mixed one to 1e-13.
+/// The real row-major solvers (`SteadyAic::steady_rows`) give the column-major answer to
+/// 1e-13, both the double-precision one (an LU of C^T as stored and a transposed solve, against
+/// the LU of C) and the mixed one.
 #[test]
 fn real_rows_match_columns() {
     let n = MIXED_MIN_N + 50;
@@ -118,13 +119,15 @@ fn real_rows_match_columns() {
     let rows: Vec<f64> = (0..n * n).map(|k| cr[(k / n, k % n)]).collect();
     let w = Mat::<f64>::from_fn(n, 2, |i, j| (i as f64 * 0.37 + j as f64).sin());
     let y64 = solve_real_f64(cr.clone(), &w).unwrap();
-    assert!(solve_real_rows_f64(&rows, n, &w).unwrap() == y64);
-    let y = solve_real_rows(&rows, n, &w).unwrap();
-    let e = (0..n)
-        .flat_map(|i| (0..2).map(move |j| (i, j)))
-        .map(|(i, j)| (y[(i, j)] - y64[(i, j)]).abs())
-        .fold(0.0, f64::max);
-    assert!(e < 1e-13, "{e:e}");
+    let diff = |y: &Mat<f64>| {
+        (0..n)
+            .flat_map(|i| (0..2).map(move |j| (i, j)))
+            .map(|(i, j)| (y[(i, j)] - y64[(i, j)]).abs())
+            .fold(0.0, f64::max)
+    };
+    let e64 = diff(&solve_real_rows_f64(&rows, n, &w).unwrap());
+    let e = diff(&solve_real_rows(&rows, n, &w).unwrap());
+    assert!(e64 < 1e-13 && e < 1e-13, "{e64:e} {e:e}");
 }
 
 /// The Hilbert matrix of order 8 (cond 1.5e10, beyond single precision): the refinement

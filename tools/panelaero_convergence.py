@@ -45,7 +45,16 @@ towards the limit (2.6 -> 2.2-2.4 % from the 40 x 80 result) and away from Panel
 10 x 20, and the gain did not pay for the doubled or tripled assembly. (Splitting a panel
 spanwise into an even number of parts puts a sub-panel edge through the control point, and the
 two singular halves weighted by different factors give nonsense: 2 x 2 moved the result by
-7.5 %; odd counts only.)"""
+7.5 %; odd counts only.)
+
+Also tried (2026-12-17): PanelAero's other kernel option, `calc_Qjj(..., method='quartic')`
+(Desmarais' integral approximation and the quartic spanwise fit of the kernel numerator, the
+form of Rodden, Taylor & McIntosh that Nastran's DLM uses), against its default 'parabolic'
+(Laschka) which this study and `tools/test_panelaero.py` use. Difference to splane at
+k = 0.1, 0.4, 1.0, same meshes: 10 x 20 quartic 3.4, 4.1, 7.9 % (parabolic 3.7, 4.3, 7.1 %);
+15 x 30 quartic 2.3, 2.7, 5.2 % (parabolic 2.6, 3.1, 4.6 %). The two options differ from each
+other by 0.5-1.6 % of max |Q|, less than the parabolic result's 5.9 % from the limit at k = 1; quartic costs
+1.6x per point. Not adopted: it does not bring the 10 x 20 difference at k = 1 under 5 %."""
 
 
 def cached(cache, name, make):

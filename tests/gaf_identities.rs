@@ -1,6 +1,9 @@
 //! Identities any correct Q(s) satisfies (METHOD.md): conjugate symmetry, continuity across the
 //! imaginary axis, analyticity (Cauchy's formula) in the left half plane, the steady limit, the
 //! table path against the direct path, and the branch cut.
+mod common;
+
+use common::{conj_defect, maxabs};
 use nalgebra::DMatrix;
 use splane::gaf::GafEngine;
 use splane::geometry::Case;
@@ -15,10 +18,6 @@ fn coarse_ueda(nc: usize, ns: usize) -> Case {
     Case::from_json(&v.to_string(), "ueda").unwrap()
 }
 
-fn maxabs(q: &DMatrix<C64>) -> f64 {
-    q.iter().map(|z| z.norm()).fold(0.0, f64::max)
-}
-
 #[test]
 fn conjugate_symmetry() {
     let eng = GafEngine::from_case(&coarse_ueda(4, 8)).unwrap();
@@ -27,17 +26,8 @@ fn conjugate_symmetry() {
         C64::new(0.3, 1.1),
         C64::new(-0.05, 0.2),
     ] {
-        let a = eng.q_direct(p).unwrap();
-        let b = eng.q_direct(p.conj()).unwrap();
-        let e = (a.map(|z| z.conj()) - b)
-            .iter()
-            .map(|z| z.norm())
-            .fold(0.0, f64::max);
-        println!(
-            "p = {p}: |Q(conj p) - conj Q(p)| = {e:.2e} (max |Q| {:.3})",
-            maxabs(&a)
-        );
-        assert!(e < 1e-12 * maxabs(&a).max(1.0));
+        let (e, qmax) = conj_defect(&eng, p);
+        assert!(e < 1e-12 * qmax.max(1.0));
     }
 }
 

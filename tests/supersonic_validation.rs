@@ -11,36 +11,15 @@
 //!
 //! With `SPLANE_WRITE_DOCS=1` the table is written to docs/supersonic_2d.md:
 //!   SPLANE_WRITE_DOCS=1 cargo test --release --test supersonic_validation -- --nocapture
+mod common;
+
+use common::{conj_defect, maxabs};
 use faer::Mat;
+use splane::flutter::strip::gauss_legendre;
 use splane::gaf::GafEngine;
 use splane::geometry::Case;
 use splane::influence::{solve_complex, Factor};
 use splane::C64;
-
-/// Gauss-Legendre nodes and weights on [0, l] (Newton on P_n from the Chebyshev guesses).
-fn gauss_legendre(n: usize, l: f64) -> Vec<(f64, f64)> {
-    (0..n)
-        .map(|i| {
-            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-            let mut dp = 1.0;
-            for _ in 0..100 {
-                let (mut p0, mut p1) = (1.0, x);
-                for k in 2..=n {
-                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-                let dx = p1 / dp;
-                x -= dx;
-                if dx.abs() < 1e-16 {
-                    break;
-                }
-            }
-            (0.5 * l * (1.0 - x), l / ((1.0 - x * x) * dp * dp))
-        })
-        .collect()
-}
 
 /// Modified Bessel functions I0(z), I1(z) by their power series (|z| of a few units here).
 fn bessel_i01(z: C64) -> (C64, C64) {
@@ -335,10 +314,6 @@ fn root_strip_converges_to_two_dimensional_theory() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-fn maxabs(q: &nalgebra::DMatrix<C64>) -> f64 {
-    q.iter().map(|z| z.norm()).fold(0.0, f64::max)
-}
-
 /// Supersonic Q(p) is entire (the kernel has no branch cut for M > 1): conjugate symmetry,
 /// Cauchy's mean-value formula on a circle around a point of the negative real axis (the
 /// circle crosses the axis twice), the table path against direct evaluation there, and the
@@ -347,16 +322,8 @@ fn maxabs(q: &nalgebra::DMatrix<C64>) -> f64 {
 fn supersonic_q_is_entire() {
     let eng = wing(2.0, 6, 0.25);
     for p in [C64::new(-0.4, 0.4), C64::new(0.3, 1.1)] {
-        let (a, b) = (eng.q_direct(p).unwrap(), eng.q_direct(p.conj()).unwrap());
-        let e = (a.map(|z| z.conj()) - b)
-            .iter()
-            .map(|z| z.norm())
-            .fold(0.0, f64::max);
-        println!(
-            "p = {p}: |Q(conj p) - conj Q(p)| = {e:.2e} (max |Q| {:.3})",
-            maxabs(&a)
-        );
-        assert!(e < 1e-12 * maxabs(&a));
+        let (e, qmax) = conj_defect(&eng, p);
+        assert!(e < 1e-12 * qmax);
     }
     let (c, r, m) = (C64::new(-0.3, 0.0), 0.15, 24);
     let mut mean = nalgebra::DMatrix::<C64>::zeros(2, 2);

@@ -49,8 +49,9 @@ pub struct StripWing {
     g: [[DMatrix<f64>; 2]; 2],
 }
 
-/// Gauss-Legendre rule with n points on [0, l] (Newton on P_n).
-fn gauss_legendre(n: usize, l: f64) -> Vec<(f64, f64)> {
+/// Gauss-Legendre rule with n points on [0, l] (Newton on P_n): (node, weight) pairs. Also the
+/// quadrature of the 2D supersonic reference in tests/supersonic_validation.rs.
+pub fn gauss_legendre(n: usize, l: f64) -> Vec<(f64, f64)> {
     let mut out = vec![];
     for i in 0..n {
         let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();

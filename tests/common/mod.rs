@@ -1,4 +1,6 @@
 //! Helpers shared by the integration tests (each test file that needs them says `mod common;`).
+//! Every test crate compiles its own copy and uses part of it, hence the allow.
+#![allow(dead_code)]
 
 use nalgebra::DMatrix;
 use splane::geometry::Case;
@@ -28,4 +30,24 @@ pub fn tabulated_h(case: &Case, pts: &[[f64; 3]]) -> DMatrix<f64> {
         }
     }
     h
+}
+
+/// max |q_ij|
+pub fn maxabs(q: &DMatrix<splane::C64>) -> f64 {
+    q.iter().map(|z| z.norm()).fold(0.0, f64::max)
+}
+
+/// max_ij |Q(conj p) - conj Q(p)| by direct evaluation, printed with max |Q(p)|, and max |Q(p)|.
+pub fn conj_defect(eng: &splane::gaf::GafEngine, p: splane::C64) -> (f64, f64) {
+    let a = eng.q_direct(p).unwrap();
+    let b = eng.q_direct(p.conj()).unwrap();
+    let e = (a.map(|z| z.conj()) - b)
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    println!(
+        "p = {p}: |Q(conj p) - conj Q(p)| = {e:.2e} (max |Q| {:.3})",
+        maxabs(&a)
+    );
+    (e, maxabs(&a))
 }

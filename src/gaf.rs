@@ -117,6 +117,9 @@ pub struct GafEngine {
 /// `GafEngine::resolution` above which `resolution_note` speaks (about 1 % error).
 pub const RESOLUTION_NOTE: f64 = 0.1;
 
+/// Table node count, relative to M <= 0.83, from which `mach_note` speaks.
+pub const MACH_COST_NOTE: f64 = 10.0;
+
 /// The panel-method Q source of a case (the name other modules use).
 pub type CaseQ = GafEngine;
 
@@ -158,6 +161,28 @@ impl GafEngine {
                 (0.0, 0),
                 |a, v| if v.0 > a.0 * (1.0 + 1e-9) { v } else { a },
             )
+    }
+
+    /// A note for users when the Mach number is close enough to 1 that the Kbar tables get
+    /// expensive, else None. The table spacing is h = min(0.05, 0.25 |1 - M| / M)
+    /// (`kernel::table::default_spacing`: the upstream wave oscillates at the rate M / |1 - M|
+    /// in sx) and the quadrature of B grows with |zeta-| ~ 1 / |1 - M|, so a table's cost grows
+    /// faster than (0.05 / h)^2; the note speaks from MACH_COST_NOTE times the nodes of
+    /// M <= 0.83 (about M >= 0.94 and M <= 1.07). Measured, 96-panel wing, one 5-point ray:
+    /// 0.6 s at M = 0.8, 5 s at 0.95, 15 s at 0.98, 3 s at 1.05.
+    pub fn mach_note(&self) -> Option<String> {
+        let mach = self.case.flow.mach;
+        let h = crate::kernel::table::default_spacing(mach);
+        let factor = (0.05 / h).powi(2);
+        if factor < MACH_COST_NOTE {
+            return None;
+        }
+        Some(format!(
+            "note: M = {mach} is close to 1: the Kbar tables use spacing {h:.4} (0.25 |1 - M| / \
+             M), about {factor:.0} times the nodes of a table at M <= 0.83, each on a longer B \
+             quadrature; table builds will be slow (15 s for a 96-panel wing at M = 0.98 on 2 \
+             cores). Linear theory is also least reliable there."
+        ))
     }
 
     /// A note for users when `resolution(pmax)` exceeds RESOLUTION_NOTE, else None.

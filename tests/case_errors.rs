@@ -15,10 +15,10 @@ fn splane(args: &[&str]) -> (i32, String) {
 fn with_case(text: &str, f: impl FnOnce(&str)) {
     let dir = std::env::temp_dir().join(format!("splane-err-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!(
-        "case-{:x}.json",
-        text.len() * 7919 + text.as_bytes()[20] as usize
-    ));
+    // one file per call: tests run in parallel and cases of equal length are common
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = dir.join(format!("case-{k}.json"));
     std::fs::write(&path, text).unwrap();
     f(path.to_str().unwrap());
     let _ = std::fs::remove_file(&path);
@@ -130,4 +130,24 @@ fn gaf_notes_coarse_panels() {
         assert!(!err.contains("coarse"), "{err}");
         let _ = std::fs::remove_file(&out);
     });
+}
+
+/// Near M = 1 the Kbar tables get expensive (spacing 0.25 |1 - M| / M): `gaf` says so, and
+/// says nothing at M = 0.8 or 1.2.
+#[test]
+fn gaf_notes_mach_near_one() {
+    for (mach, noted) in [
+        ("0.8", false),
+        ("0.95", true),
+        ("1.05", true),
+        ("1.2", false),
+    ] {
+        with_case(&good(mach, "1.0"), |p| {
+            let out = std::env::temp_dir().join(format!("splane-mach-{}.json", std::process::id()));
+            let (code, err) = splane(&["gaf", p, "--p", "0,0.05", "--out", out.to_str().unwrap()]);
+            assert_eq!(code, 0, "{err}");
+            assert_eq!(err.contains("is close to 1"), noted, "M = {mach}: {err}");
+            let _ = std::fs::remove_file(&out);
+        });
+    }
 }

@@ -136,6 +136,9 @@ pub fn run(args: &Args) -> Result<()> {
         Method::StateSpace => None,
         _ => Some(CaseQ::from_case(&case)?),
     };
+    if let Some(note) = q.as_ref().and_then(|q| q.mach_note()) {
+        eprintln!("{note}");
+    }
     let locus = flutter::solve(
         method,
         &pb,

@@ -75,7 +75,10 @@ pub fn run(args: &Args) -> Result<()> {
         eng.check_point(*p)?;
         pmax = pmax.max(p.norm());
     }
-    if let Some(note) = eng.resolution_note(pmax) {
+    for note in [eng.mach_note(), eng.resolution_note(pmax)]
+        .into_iter()
+        .flatten()
+    {
         eprintln!("{note}");
     }
     let total = single.len() + rays.iter().map(|r| r.2.len()).sum::<usize>();

@@ -81,6 +81,9 @@ pub fn run(args: &Args) -> Result<()> {
     };
     let t0 = std::time::Instant::now();
     let eng = GafEngine::from_case(&case)?;
+    if let Some(note) = eng.mach_note() {
+        eprintln!("{note}");
+    }
     steady_step(&case, &eng, out, &mut rep)?;
     let gaf = gaf_step(&case, &eng, args, out, &mut rep)?;
     let rfa = fit_step(&gaf, args, out, &mut rep)?;

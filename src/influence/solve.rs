@@ -226,6 +226,9 @@ pub fn refine<T: Mixed>(a: MatRef<T>, transpose: bool, w: &Mat<T>) -> Option<Mat
 /// single precision's range.
 fn low_copy<T: Mixed>(a: MatRef<T>) -> Option<(Vec<T::Low>, Vec<f64>)> {
     let m = a.nrows();
+    if m == 0 {
+        return Some((vec![], vec![0.0; a.ncols()]));
+    }
     let mut low = bytemuck::zeroed_vec::<T::Low>(m * a.ncols());
     let mut sums = vec![0.0; a.ncols()];
     let finite = low

@@ -4,12 +4,14 @@
 //! With `SPLANE_WRITE_DOCS=1` the tables are written to docs/theodorsen.md and
 //! docs/convergence.md (plus docs/theodorsen.svg):
 //!   SPLANE_WRITE_DOCS=1 cargo test --release --test q_validation -- --nocapture
+mod common;
+
+use common::dcp_all;
 use faer::Mat;
 use nalgebra::DMatrix;
 use splane::flutter::theodorsen::{Lag, TypicalSection};
 use splane::gaf::{GafEngine, QSource};
 use splane::geometry::Case;
-use splane::influence::{solve_complex, Factor};
 use splane::plot::{Figure, Series, Style};
 use splane::C64;
 
@@ -23,25 +25,6 @@ fn save_doc(name: &str, text: &str) {
         std::fs::create_dir_all(&dir).unwrap();
         std::fs::write(dir.join(name), text).unwrap();
     }
-}
-
-/// dCp (rows = panels, columns = modes) at p, through the table of p's ray covering `pmax`, or
-/// by direct kernel evaluation when `pmax` is None (cheaper for few points on small meshes).
-fn dcp_all(eng: &GafEngine, p: C64, pmax: Option<f64>) -> Mat<C64> {
-    let sb = p / eng.b();
-    let c = match pmax {
-        Some(pm) => {
-            let t = eng.table_for(p, pm).unwrap();
-            eng.aic.unsteady_matrix(sb, Factor::Table(&t)).unwrap()
-        }
-        None => eng.aic.unsteady_matrix(sb, Factor::Direct).unwrap(),
-    };
-    let m = &eng.modes;
-    let w = Mat::from_fn(m.h_ctrl.nrows(), m.h_ctrl.ncols(), |i, j| {
-        C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
-    });
-    let x = solve_complex(c, &w).unwrap();
-    Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] * 2.0)
 }
 
 /// Spanwise stations (fractions of the semispan): graded strips, width `w0` at the root growing

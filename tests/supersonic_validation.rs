@@ -13,12 +13,10 @@
 //!   SPLANE_WRITE_DOCS=1 cargo test --release --test supersonic_validation -- --nocapture
 mod common;
 
-use common::{conj_defect, maxabs};
-use faer::Mat;
+use common::{conj_defect, dcp_all, maxabs};
 use splane::flutter::strip::gauss_legendre;
 use splane::gaf::GafEngine;
 use splane::geometry::Case;
-use splane::influence::{solve_complex, Factor};
 use splane::C64;
 
 /// Modified Bessel functions I0(z), I1(z) by their power series (|z| of a few units here).
@@ -113,20 +111,13 @@ fn tip_cone_clear(eng: &GafEngine, mach: f64) -> bool {
 
 /// Root strip lift and leading-edge moment per unit span, per mode, at p (table of p's ray).
 fn root_strip(eng: &GafEngine, p: C64) -> [[C64; 2]; 2] {
-    let sb = p / eng.b();
-    let t = eng.table_for(p, p.norm()).unwrap();
-    let c = eng.aic.unsteady_matrix(sb, Factor::Table(&t)).unwrap();
-    let m = &eng.modes;
-    let w = Mat::from_fn(m.h_ctrl.nrows(), m.h_ctrl.ncols(), |i, j| {
-        C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
-    });
-    let x = solve_complex(c, &w).unwrap();
+    let dcp = dcp_all(eng, p, Some(p.norm()));
     let s = &eng.mesh.strips[0];
     let mut out = [[C64::new(0.0, 0.0); 2]; 2];
     for (j, o) in out.iter_mut().enumerate() {
         for k in 0..s.nchord() {
             let pn = &eng.mesh.panels[s.first_panel + k];
-            let f = x[(s.first_panel + k, j)] * 2.0 * pn.area / s.width; // dCp = 2 P / U
+            let f = dcp[(s.first_panel + k, j)] * pn.area / s.width;
             o[0] += f;
             o[1] += f * pn.centroid[0];
         }

@@ -2,10 +2,14 @@
 //! Every test crate compiles its own copy and uses part of it, hence the allow.
 #![allow(dead_code)]
 
+use faer::Mat;
 use nalgebra::DMatrix;
+use splane::gaf::GafEngine;
 use splane::geometry::Case;
+use splane::influence::{solve_complex, Factor};
 use splane::modes::spline::normal_displacement;
 use splane::modes::ModeSpec;
+use splane::C64;
 
 /// Values h (displacement along +z) of a case's tabulated modes at given points, through each
 /// mode's own spline: rows = points, columns = modes. Panics on a mode that is not tabulated.
@@ -33,12 +37,12 @@ pub fn tabulated_h(case: &Case, pts: &[[f64; 3]]) -> DMatrix<f64> {
 }
 
 /// max |q_ij|
-pub fn maxabs(q: &DMatrix<splane::C64>) -> f64 {
+pub fn maxabs(q: &DMatrix<C64>) -> f64 {
     q.iter().map(|z| z.norm()).fold(0.0, f64::max)
 }
 
 /// max_ij |Q(conj p) - conj Q(p)| by direct evaluation, printed with max |Q(p)|, and max |Q(p)|.
-pub fn conj_defect(eng: &splane::gaf::GafEngine, p: splane::C64) -> (f64, f64) {
+pub fn conj_defect(eng: &GafEngine, p: C64) -> (f64, f64) {
     let a = eng.q_direct(p).unwrap();
     let b = eng.q_direct(p.conj()).unwrap();
     let e = (a.map(|z| z.conj()) - b)
@@ -50,4 +54,23 @@ pub fn conj_defect(eng: &splane::gaf::GafEngine, p: splane::C64) -> (f64, f64) {
         maxabs(&a)
     );
     (e, maxabs(&a))
+}
+
+/// dCp (rows = panels, columns = modes) at p, through the table of p's ray covering `pmax`, or
+/// by direct kernel evaluation when `pmax` is None (cheaper for few points on small meshes).
+pub fn dcp_all(eng: &GafEngine, p: C64, pmax: Option<f64>) -> Mat<C64> {
+    let sb = p / eng.b();
+    let c = match pmax {
+        Some(pm) => {
+            let t = eng.table_for(p, pm).unwrap();
+            eng.aic.unsteady_matrix(sb, Factor::Table(&t)).unwrap()
+        }
+        None => eng.aic.unsteady_matrix(sb, Factor::Direct).unwrap(),
+    };
+    let m = &eng.modes;
+    let w = Mat::from_fn(m.h_ctrl.nrows(), m.h_ctrl.ncols(), |i, j| {
+        C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
+    });
+    let x = solve_complex(c, &w).unwrap();
+    Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] * 2.0)
 }

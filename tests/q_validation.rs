@@ -6,7 +6,7 @@
 //!   SPLANE_WRITE_DOCS=1 cargo test --release --test q_validation -- --nocapture
 mod common;
 
-use common::dcp_all;
+use common::{dcp_all, root_strip_loads};
 use faer::Mat;
 use nalgebra::DMatrix;
 use splane::flutter::theodorsen::{Lag, TypicalSection};
@@ -95,15 +95,7 @@ fn wing(ar: f64, nchord: usize, st: Vec<f64>) -> GafEngine {
 
 /// Lift per unit span (per unit dynamic pressure) of the root strip, for each mode.
 fn root_strip_lift(eng: &GafEngine, dcp: &Mat<C64>) -> [C64; 2] {
-    let s = &eng.mesh.strips[0];
-    let mut out = [C64::new(0.0, 0.0); 2];
-    for (j, o) in out.iter_mut().enumerate() {
-        let f: C64 = (0..s.nchord())
-            .map(|k| dcp[(s.first_panel + k, j)] * eng.mesh.panels[s.first_panel + k].area)
-            .sum();
-        *o = f / s.width;
-    }
-    out
+    root_strip_loads(eng, dcp).map(|l| l[0])
 }
 
 /// Issue 3: the extrapolation to infinite span within 2 % of Theodorsen. Mesh: 12 uniform

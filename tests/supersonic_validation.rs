@@ -13,7 +13,7 @@
 //!   SPLANE_WRITE_DOCS=1 cargo test --release --test supersonic_validation -- --nocapture
 mod common;
 
-use common::{conj_defect, dcp_all, maxabs};
+use common::{conj_defect, dcp_all, maxabs, root_strip_loads};
 use splane::flutter::strip::gauss_legendre;
 use splane::gaf::GafEngine;
 use splane::geometry::Case;
@@ -111,18 +111,7 @@ fn tip_cone_clear(eng: &GafEngine, mach: f64) -> bool {
 
 /// Root strip lift and leading-edge moment per unit span, per mode, at p (table of p's ray).
 fn root_strip(eng: &GafEngine, p: C64) -> [[C64; 2]; 2] {
-    let dcp = dcp_all(eng, p, Some(p.norm()));
-    let s = &eng.mesh.strips[0];
-    let mut out = [[C64::new(0.0, 0.0); 2]; 2];
-    for (j, o) in out.iter_mut().enumerate() {
-        for k in 0..s.nchord() {
-            let pn = &eng.mesh.panels[s.first_panel + k];
-            let f = dcp[(s.first_panel + k, j)] * pn.area / s.width;
-            o[0] += f;
-            o[1] += f * pn.centroid[0];
-        }
-    }
-    out
+    root_strip_loads(eng, &dcp_all(eng, p, Some(p.norm())))
 }
 
 fn root() -> std::path::PathBuf {

@@ -74,3 +74,19 @@ pub fn dcp_all(eng: &GafEngine, p: C64, pmax: Option<f64>) -> Mat<C64> {
     let x = solve_complex(c, &w).unwrap();
     Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] * 2.0)
 }
+
+/// Lift and leading-edge moment per unit span (per unit dynamic pressure) of the root strip,
+/// int dCp dx and int dCp x dx (the load constant over each panel, at its centroid), for the
+/// first two modes of `dcp` (rows = panels).
+pub fn root_strip_loads(eng: &GafEngine, dcp: &Mat<C64>) -> [[C64; 2]; 2] {
+    let s = &eng.mesh.strips[0];
+    let mut out = [[C64::new(0.0, 0.0); 2]; 2];
+    for (j, o) in out.iter_mut().enumerate() {
+        let panels = s.first_panel..s.first_panel + s.nchord();
+        let f = |k: usize| dcp[(k, j)] * eng.mesh.panels[k].area;
+        let lift: C64 = panels.clone().map(f).sum();
+        let moment: C64 = panels.map(|k| f(k) * eng.mesh.panels[k].centroid[0]).sum();
+        *o = [lift / s.width, moment / s.width];
+    }
+    out
+}

@@ -112,6 +112,16 @@ pub struct GafEngine {
     building: std::sync::Mutex<Vec<u64>>,
     /// Smallest |s_bar| a fan table is built for (set by `prepare`), as f64 bits.
     reserve: std::sync::atomic::AtomicU64,
+    /// The iterative solve's preconditioner (`influence::krylov`), built on first use; None
+    /// if C_0 has no single-precision LU.
+    precond: std::sync::OnceLock<Option<crate::influence::krylov::SteadyPreconditioner>>,
+    /// Smallest |s_bar| at which the iterative solve ran out of iterations, as f64 bits:
+    /// points at or beyond it go to the LU directly.
+    gmres_limit: std::sync::atomic::AtomicU64,
+    /// Whether large systems are solved iteratively (default true; `set_iterative`).
+    iterative: std::sync::atomic::AtomicBool,
+    /// Solves by GMRES, their iterations, and fallbacks to the LU.
+    gmres_counts: [std::sync::atomic::AtomicUsize; 3],
 }
 
 /// `GafEngine::resolution` above which `resolution_note` speaks (about 1 % error).
@@ -137,6 +147,10 @@ impl GafEngine {
             tables: std::sync::Mutex::new(vec![]),
             building: std::sync::Mutex::new(vec![]),
             reserve: std::sync::atomic::AtomicU64::new(0),
+            precond: std::sync::OnceLock::new(),
+            gmres_limit: std::sync::atomic::AtomicU64::new(f64::INFINITY.to_bits()),
+            iterative: std::sync::atomic::AtomicBool::new(true),
+            gmres_counts: Default::default(),
         })
     }
 
@@ -228,7 +242,7 @@ impl GafEngine {
         let w = faer::Mat::from_fn(np, nm, |i, j| {
             C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
         });
-        let x = crate::influence::solve_complex_rows(rows, np, &w)?;
+        let x = self.solve(sb, rows, &w)?;
         // Q = H_load^T diag(A) dCp, dCp = 2 P/U
         let mut q = DMatrix::zeros(nm, nm);
         for k in 0..np {
@@ -243,6 +257,52 @@ impl GafEngine {
             }
         }
         Ok(q)
+    }
+
+    /// Solve C(s) X = W (C row-major at s_bar): by preconditioned GMRES where its iteration
+    /// budget allows (`influence::krylov::iteration_budget`, large N and few modes) and it has
+    /// not run out at a |s_bar| this small before, else (or when it runs out) by the LU.
+    fn solve(&self, sbar: C64, rows: &[C64], w: &faer::Mat<C64>) -> Result<faer::Mat<C64>> {
+        use crate::influence::krylov;
+        use std::sync::atomic::Ordering::Relaxed;
+        let n = w.nrows();
+        let budget = krylov::iteration_budget(n, w.ncols());
+        let limit = f64::from_bits(self.gmres_limit.load(Relaxed));
+        if self.iterative.load(Relaxed) && budget >= krylov::GMRES_MIN_BUDGET && sbar.norm() < limit
+        {
+            if let Some(pre) = self.preconditioner() {
+                if let Some((x, its)) = krylov::gmres_rows(rows, n, w, pre, sbar, budget) {
+                    self.gmres_counts[0].fetch_add(1, Relaxed);
+                    self.gmres_counts[1].fetch_add(its, Relaxed);
+                    return Ok(x);
+                }
+                self.gmres_counts[2].fetch_add(1, Relaxed);
+                let _ = self.gmres_limit.fetch_update(Relaxed, Relaxed, |b| {
+                    Some(f64::from_bits(b).min(sbar.norm()).to_bits())
+                });
+            }
+        }
+        crate::influence::solve_complex_rows(rows, n, w)
+    }
+
+    /// The iterative solve's preconditioner, built on first use (None if C_0 has no
+    /// single-precision LU).
+    pub fn preconditioner(&self) -> Option<&crate::influence::krylov::SteadyPreconditioner> {
+        self.precond
+            .get_or_init(|| crate::influence::krylov::SteadyPreconditioner::new(&self.aic))
+            .as_ref()
+    }
+
+    /// Whether systems large enough (`solve`) are solved iteratively (default true).
+    pub fn set_iterative(&self, on: bool) {
+        self.iterative
+            .store(on, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// (solves by GMRES, their iterations in all, fallbacks to the LU) so far.
+    pub fn gmres_counts(&self) -> (usize, usize, usize) {
+        let c = |k: usize| self.gmres_counts[k].load(std::sync::atomic::Ordering::Relaxed);
+        (c(0), c(1), c(2))
     }
 
     fn q_with(&self, p: C64, f: crate::influence::Factor) -> Result<DMatrix<C64>> {

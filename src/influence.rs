@@ -11,7 +11,8 @@
 //! interpolation among them (the result equals the pair-by-pair one to rounding: test
 //! `strip_blocks_match_pairs`).
 //! Solves (`solve`): single-precision LU with double-precision refinement, falling back to the
-//! double-precision LU.
+//! double-precision LU; for large N and few right-hand sides, GMRES preconditioned by C_0
+//! (`krylov`, chosen by `GafEngine`).
 
 use faer::Mat;
 use rayon::prelude::*;
@@ -25,12 +26,13 @@ use crate::kernel::unsteady::{kbar, KbarValue};
 use crate::kernel::StripGeom;
 use crate::C64;
 
+pub mod krylov;
 mod solve;
 #[cfg(test)]
 mod tests;
 pub use solve::{
     solve_complex, solve_complex_f64, solve_complex_rows, solve_complex_rows_f64, solve_real,
-    solve_real_f64, solve_real_rows, solve_real_rows_f64, MIXED_MIN_N,
+    solve_real_f64, solve_real_rows, solve_real_rows_f64, PackedLu, MIXED_MIN_N,
 };
 
 /// Steady matrices of one image group, row-major N x N (row = receiver, column = source panel).

@@ -5,6 +5,7 @@ use std::time::Instant;
 use splane::error::{input, Result};
 use splane::gaf::GafEngine;
 use splane::geometry::{Case, Mesh};
+use splane::influence::krylov::{gmres_rows, SteadyPreconditioner, GMRES_MAX_ITER};
 use splane::influence::{
     solve_complex_rows, solve_complex_rows_f64, solve_real_rows_f64, Factor, SteadyAic,
 };
@@ -25,11 +26,17 @@ pub struct Args {
     /// steps differ and every panel pair's Kbar is interpolated, see README, Benchmarks)
     #[arg(long, default_value_t = 1.0)]
     pub taper: f64,
+    /// Number of modes (right-hand sides): heave, pitch, then spanwise bending y^2, y^3, ...
+    /// and bending-torsion x y^k; the iterative solve's cost grows with it
+    #[arg(long, default_value_t = 2)]
+    pub modes: usize,
 }
 
 /// A full-span wing of span 4, root chord 1 and the given taper (1: rectangular, AR 4), with
 /// about n panels (nc x ns, ns = 2.5 nc).
-pub fn bench_case(n: usize, mach: f64, taper: f64) -> Case {
+/// Modes: heave, pitch about the quarter chord, then y^2, x y^2, y^3, x y^3, ... (`nmodes` in
+/// all).
+pub fn bench_case(n: usize, mach: f64, taper: f64, nmodes: usize) -> Case {
     let nc = ((n as f64 / 2.5).sqrt().round() as usize).max(2);
     let ns = (n / nc).max(2);
     let segments = if taper == 1.0 {
@@ -47,11 +54,23 @@ pub fn bench_case(n: usize, mach: f64, taper: f64) -> Case {
                "tip_chord": {taper}, "nchord": {nc}, "nspan": {nr}}}"#
         )
     };
+    let mut modes = vec![
+        r#"{"name": "heave", "kind": "heave"}"#.to_string(),
+        r#"{"name": "pitch", "kind": "pitch", "point": [0.25, 0, 0]}"#.to_string(),
+    ];
+    for k in 2..nmodes {
+        let (py, px) = (2 + (k - 2) / 2, (k - 2) % 2);
+        modes.push(format!(
+            r#"{{"name": "m{k}", "kind": "polynomial", "direction": [0, 0, 1],
+               "terms": [{{"c": 1, "x": {px}, "y": {py}, "z": 0}}]}}"#
+        ));
+    }
+    modes.truncate(nmodes.max(1));
+    let modes = modes.join(",");
     let text = format!(
         r#"{{"name": "bench-{n}", "flow": {{"mach": {mach}, "ref_length": 0.5}},
         "surfaces": [{{"name": "wing", "kind": "wing", "segments": [{segments}]}}],
-        "modes": [{{"name": "heave", "kind": "heave"}},
-                  {{"name": "pitch", "kind": "pitch", "point": [0.25, 0, 0]}}]}}"#
+        "modes": [{modes}]}}"#
     );
     Case::from_json(&text, "bench").expect("bench case is valid")
 }
@@ -69,28 +88,35 @@ pub fn run(args: &Args) -> Result<()> {
     if !(args.taper > 0.0 && args.taper <= 1.0) {
         return Err(input("--taper: give a ratio in (0, 1]"));
     }
+    if args.modes == 0 {
+        return Err(input("--modes: give at least 1"));
+    }
     println!(
-        "splane bench: M = {}, taper {}, p = {p}, {} threads (times in s)",
+        "splane bench: M = {}, taper {}, p = {p}, {} modes, {} threads (times in s)",
         args.mach,
         args.taper,
+        args.modes,
         rayon::current_num_threads()
     );
     println!(
-        "{:>6} | {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} | {:>8} | {:>8} {:>8}",
+        "{:>6} | {:>7} {:>7} {:>7} | {:>7} {:>7} | {:>7} {:>7} {:>7} {:>7} {:>4} | {:>7} | {:>6} {:>6}",
         "N",
         "st.asm",
         "st.LU64",
-        "st.solve",
+        "st.sol",
         "table",
+        "C0 LU",
         "C(s)asm",
         "LU64",
-        "solve",
+        "LU",
+        "GMRES",
+        "its",
         "Q point",
         "Q/st",
-        "Q/st 64"
+        "Q/stLU"
     );
     for n in ns {
-        let case = bench_case(n, args.mach, args.taper);
+        let case = bench_case(n, args.mach, args.taper, args.modes);
         let mesh = Mesh::build(&case)?;
         let t = Instant::now();
         let aic = SteadyAic::assemble(&mesh, case.flow.mach);
@@ -102,17 +128,23 @@ pub fn run(args: &Args) -> Result<()> {
         let t = Instant::now();
         let _ = splane::steady::dcp_for_normalwash(&aic, &w)?;
         let t_sol = t.elapsed().as_secs_f64();
+        drop(aic);
         let eng = GafEngine::from_case(&case)?;
         let t = Instant::now();
         let tab = eng.table_for(p, p.norm())?;
         let t_tab = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let pre = SteadyPreconditioner::new(&eng.aic);
+        let t_pre = t.elapsed().as_secs_f64();
         let sb = p / case.flow.ref_length;
         let t = Instant::now();
         let rows = eng.aic.unsteady_rows(sb, Factor::Table(&tab))?;
         let t_uasm = t.elapsed().as_secs_f64();
         let np = mesh.panels.len();
-        let wc = faer::Mat::from_fn(np, case.modes.len(), |i, j| {
-            C64::new(w[(i, 0)], (i + j) as f64 * 1e-3)
+        // the normalwash of the modes at p (as `GafEngine` forms it)
+        let md = &eng.modes;
+        let wc = faer::Mat::from_fn(np, md.h_ctrl.ncols(), |i, j| {
+            C64::new(md.dhdx_ctrl[(i, j)], 0.0) + sb * md.h_ctrl[(i, j)]
         });
         let t = Instant::now();
         let _ = solve_complex_rows_f64(&rows, np, &wc)?;
@@ -120,44 +152,58 @@ pub fn run(args: &Args) -> Result<()> {
         let t = Instant::now();
         let _ = solve_complex_rows(&rows, np, &wc)?;
         let t_lu = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let its = pre
+            .as_ref()
+            .and_then(|pre| gmres_rows(&rows, np, &wc, pre, sb, GMRES_MAX_ITER))
+            .map(|(_, its)| its);
+        let t_gm = t.elapsed().as_secs_f64();
         drop(rows);
+        drop(pre);
+        // the engine's own choice of solver (and its preconditioner, built here once)
+        let _ = eng.preconditioner();
         let t = Instant::now();
         let _ = eng.q_table(p, p.norm())?;
         let t_q = t.elapsed().as_secs_f64();
+        let its = its.map_or("-".to_string(), |k| k.to_string());
         println!(
-            "{:>6} | {:>8.4} {:>8.4} {:>8.4} | {:>8.4} {:>8.4} {:>8.4} {:>8.4} | {:>8.4} | {:>8.3} {:>8.3}",
+            "{:>6} | {:>7.4} {:>7.4} {:>7.4} | {:>7.4} {:>7.4} | {:>7.4} {:>7.4} {:>7.4} {:>7.4} {:>4} | {:>7.4} | {:>6.3} {:>6.3}",
             np,
             t_asm,
             t_sol64,
             t_sol,
             t_tab,
+            t_pre,
             t_uasm,
             t_lu64,
             t_lu,
+            t_gm,
+            its,
             t_q,
             t_q / (t_asm + t_sol),
-            (t_uasm + t_lu64) / (t_asm + t_sol64)
+            (t_uasm + t_lu) / (t_asm + t_sol)
         );
     }
-    println!("st.asm: steady C_0, C_p0 assembly; st.LU64: solve of the steady system by a");
-    println!(
-        "double-precision LU; st.solve: by the default solver (from N = {} a single-precision",
+    let mixed = format!(
+        "double-precision LU; st.sol: by the default solver (from N = {} a single-",
         splane::influence::MIXED_MIN_N
     );
-    println!("LU with double-precision refinement, same answer: influence::solve); table: Kbar");
-    println!(
-        "table for the ray of p (built once per ray, reused for every |p| below its maximum);"
-    );
-    println!(
-        "C(s)asm: unsteady assembly from the table; LU64 / solve: the complex solve both ways;"
-    );
-    println!(
-        "Q point: one Q(p) with the table in place (assembly + default solve + Q). Q/st: Q point"
-    );
-    println!(
-        "over one steady solve (st.asm + st.solve); Q/st 64: the same with double-precision LUs"
-    );
-    println!("on both sides ((C(s)asm + LU64) / (st.asm + st.LU64)). The seed's claim: 'only");
-    println!("marginally more expensive'.");
+    let legend = [
+        "st.asm: steady C_0, C_p0 assembly; st.LU64: solve of the steady system by a",
+        &mixed,
+        "precision LU with double-precision refinement, same answer: influence::solve); table:",
+        "Kbar table for the ray of p (built once per ray, reused for every |p| below its",
+        "maximum); C0 LU: the iterative solve's preconditioner, the single-precision LU of C_0",
+        "(built once per Mach number); C(s)asm: unsteady assembly from the table; LU64, LU:",
+        "the complex solve by the double-precision LU and by the mixed one; GMRES, its: by",
+        "GMRES preconditioned with C_0 and the wake's phase (influence::krylov), its",
+        "iterations; Q point: one Q(p) with table and preconditioner in place, as GafEngine",
+        "solves it (GMRES where its budget allows, else the mixed LU). Q/st: Q point over one",
+        "steady solve (st.asm + st.sol); Q/stLU: the same with the LU ((C(s)asm + LU) / (st.asm",
+        "+ st.sol)). The seed's claim: 'only marginally more expensive'.",
+    ];
+    for l in legend {
+        println!("{l}");
+    }
     Ok(())
 }

@@ -1,0 +1,615 @@
+//! Iterative solve of C(s) X = W for large meshes: GMRES, right-preconditioned by the steady
+//! influence matrix carrying the wake's convected phase.
+//!
+//! Why: a dense complex LU costs (8/3) N^3 real operations at every s-plane point, four times
+//! the steady real LU; at N = 4000 it is most of a Q point (README, Benchmarks). But C(s) tends
+//! to C_0 where the unsteady factor does (seed Eq. 5: Kbar_p -> 1 as xi -> 0), so the inverse
+//! of C_0, computed once per Mach number, is a preconditioner whose quality does not depend on
+//! the paneling, and each iteration then costs one pass over C(s) and one over C_0^-1 (O(N^2),
+//! memory-bound). The preconditioner is
+//!
+//!   M = D_r C_0 D_s,  D_r = diag exp(-s_bar (x_i - x_c)),  D_s = diag exp(s_bar (x_j - x_c)),
+//!
+//! i.e. M_ij = exp(-s_bar (x_i - x_j)) C_0,ij with x_i the receiver's control point and x_j the
+//! source's load point: the phase e^{-s xi / U} with which a disturbance shed at x_j reaches
+//! x_i downstream by convection (the wake's part of the kernel), so M^-1 = D_s^-1 C_0^-1 D_r^-1
+//! costs no more than C_0^-1. x_c (the mean x) only keeps the factors near 1; the product does
+//! not depend on it. Measured on the AR 4 bench wing, N = 1000, relative residual 1e-12:
+//! 20 iterations at p = -0.2 + 0.8i against 25 with C_0 alone, 37 against 49 at p = 2i, 9
+//! against 10 at p = 0.1i (the exponent scale 0.5, 0.8, 1.2 instead of 1 needed more).
+//!
+//! GMRES (Saad & Schultz 1986) runs the right-hand sides in lockstep, one Arnoldi process per
+//! column, so that every iteration reads C(s) and C_0^-1 once for all of them (`rows_times`,
+//! `inverse_times`: row-parallel products over row-major matrices). Right preconditioning
+//! keeps the monitored residual the true one, W - C X; the answer is accepted only after a
+//! final explicit residual W - C X in double precision meets the tolerance, otherwise the
+//! caller falls back to the LU (`None`).
+use faer::Mat;
+use rayon::prelude::*;
+
+use super::solve::PackedLu;
+use super::{linalg_pool, SteadyAic};
+use crate::C64;
+
+/// Relative residual ||w_j - C x_j|| / ||w_j|| at which a column is accepted. The mixed
+/// LU reaches about eps sqrt(N) ||C|| ||x||; 1e-12 keeps Q within about 1e-11 of it (test
+/// `krylov_matches_lu`), far inside the table's own 1e-6.
+pub const GMRES_TOL: f64 = 1e-12;
+
+/// Most iterations ever taken before the fallback to the LU.
+pub const GMRES_MAX_ITER: usize = 50;
+
+/// Smallest `iteration_budget` for which the iterative solve is tried: typical points need
+/// 9-25 iterations (module doc), 45 at |p| = 2 on the bench wing; a solve that runs out costs
+/// the budget's iterations and then the LU, once per engine (`GafEngine` keeps to the LU from
+/// that |p| on).
+pub const GMRES_MIN_BUDGET: usize = 25;
+
+/// How many iterations cost as much as the complex LU, for N panels and m right-hand sides:
+/// an iteration costs about N^2 (1.64 + 0.62 m) ns (C(s) x, the triangular solves of M^-1
+/// and the orthogonalization; `splane bench` at N = 4000: 42-50 ms with m = 2, 115-134 ms
+/// with m = 10) and the mixed LU about 0.0305 N^3 ns (1.7-2.4 s), so the budget is
+/// 0.0305 N / (1.64 + 0.62 m), capped at GMRES_MAX_ITER: 42 for N = 4000 and m = 2, 15 for
+/// m = 10, 10 for N = 1000 and m = 2. Ratios measured on this machine (2-core Xeon with
+/// AVX-512); they decide only which solver runs, not the answer.
+pub fn iteration_budget(n: usize, m: usize) -> usize {
+    let b = 0.0305 * n as f64 / (1.64 + 0.62 * m as f64);
+    (b.floor() as usize).min(GMRES_MAX_ITER)
+}
+
+/// Largest |Re s_bar| |x - x_c| for which the phase factors are used; beyond it they would
+/// spread the scaling by more than e^15 and the preconditioner falls back to C_0 alone.
+const PHASE_MAX: f64 = 15.0;
+
+/// The single-precision LU of C_0 and the x of the receivers and sources, for M^-1.
+pub struct SteadyPreconditioner {
+    n: usize,
+    /// LU of C_0^T (C_0 row-major read column-major), solved transposed
+    lu: PackedLu<f32>,
+    /// x_i - x_c of the receivers' control points
+    x_ctrl: Vec<f64>,
+    /// x_j - x_c of the sources' load points
+    x_load: Vec<f64>,
+}
+
+impl SteadyPreconditioner {
+    /// The LU of the steady influence (image groups summed), None when it is singular or
+    /// beyond single precision's range. Single precision is enough for a preconditioner: its
+    /// error only costs iterations (flexible GMRES keeps the preconditioned vectors, so the
+    /// answer does not depend on the preconditioner being exactly linear); the answer's
+    /// accuracy comes from C(s) itself.
+    pub fn new(aic: &SteadyAic) -> Option<SteadyPreconditioner> {
+        let n = aic.n;
+        let rows = aic.steady_rows();
+        if n == 0 || !rows.iter().all(|c| (*c as f32).is_finite()) {
+            return None;
+        }
+        let low: Vec<f32> = rows.par_iter().map(|&c| c as f32).collect();
+        drop(rows);
+        let lu = linalg_pool().install(|| PackedLu::factor_buffer(low, n));
+        // a singular C_0 shows as a non-finite solve
+        let mut probe = Mat::<f32>::from_fn(n, 1, |i, _| 1.0 + i as f32 / n as f32);
+        linalg_pool().install(|| lu.solve_in_place(true, probe.as_mut()));
+        if !probe.col(0).iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let xs: Vec<f64> = aic.ctrl.iter().map(|p| p[0]).collect();
+        let xl: Vec<f64> = aic.groups[0].load.iter().map(|p| p[0]).collect();
+        let xc = (xs.iter().sum::<f64>() + xl.iter().sum::<f64>()) / (2 * n) as f64;
+        Some(SteadyPreconditioner {
+            n,
+            lu,
+            x_ctrl: xs.iter().map(|x| x - xc).collect(),
+            x_load: xl.iter().map(|x| x - xc).collect(),
+        })
+    }
+
+    /// The diagonal phase factors 1 / D_r and 1 / D_s at s_bar (all 1 when PHASE_MAX is
+    /// exceeded).
+    fn phases(&self, sbar: C64) -> (Vec<C64>, Vec<C64>) {
+        let reach = self
+            .x_ctrl
+            .iter()
+            .chain(&self.x_load)
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        let s = if sbar.re.abs() * reach > PHASE_MAX {
+            C64::new(0.0, 0.0)
+        } else {
+            sbar
+        };
+        (
+            self.x_ctrl.iter().map(|&x| (s * x).exp()).collect(),
+            self.x_load.iter().map(|&x| (-s * x).exp()).collect(),
+        )
+    }
+
+    /// M^-1 v = D_s^-1 C_0^-1 D_r^-1 v for each column v: the real and imaginary parts of
+    /// all columns as 2 m real right-hand sides of one triangular solve.
+    fn apply(&self, phases: &(Vec<C64>, Vec<C64>), v: &[Vec<C64>]) -> Vec<Vec<C64>> {
+        let (n, m) = (self.n, v.len());
+        let mut b = Mat::<f32>::from_fn(n, 2 * m, |i, k| {
+            let z = v[k / 2][i] * phases.0[i];
+            if k % 2 == 0 {
+                z.re as f32
+            } else {
+                z.im as f32
+            }
+        });
+        linalg_pool().install(|| self.lu.solve_in_place(true, b.as_mut()));
+        (0..m)
+            .map(|j| {
+                (0..n)
+                    .map(|i| C64::new(b[(i, 2 * j)] as f64, b[(i, 2 * j + 1)] as f64) * phases.1[i])
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// y_j = A x_j for every column, A complex row-major n x n. A complex product is two real
+/// dot products of the row's (re, im) sequence with the column's values duplicated,
+/// ((xr, xr), (xi, xi)): sum a_k x_k = (sum ar xr - ai xi, sum ai xr + ar xi), from the even
+/// and odd lanes (`block_product`).
+pub fn rows_times(a: &[C64], n: usize, x: &[Vec<C64>]) -> Vec<Vec<C64>> {
+    let dup = |f: fn(&C64) -> f64| -> Vec<Vec<f64>> {
+        x.iter()
+            .map(|c| c.iter().flat_map(|z| [f(z), f(z)]).collect())
+            .collect()
+    };
+    let (xr, xi) = (dup(|z| z.re), dup(|z| z.im));
+    let flat: &[f64] = bytemuck::cast_slice(a);
+    block_product(flat, 2 * n, &xr, &xi, |p, q| {
+        let even = |v: &[f64; LANES]| v.iter().step_by(2).sum::<f64>();
+        let odd = |v: &[f64; LANES]| v.iter().skip(1).step_by(2).sum::<f64>();
+        // p lanes: (ar xr, ai xr), q lanes: (ar xi, ai xi)
+        C64::new(even(p) - odd(q), odd(p) + even(q))
+    })
+}
+
+/// Accumulator width of `block_product` (a multiple of every SIMD width used).
+const LANES: usize = 8;
+/// Rows per parallel task and row entries per tile: a tile of ROWS rows and the columns'
+/// matching pieces (2 x 8 KB each) stay in cache while every column uses them, so each row
+/// comes from memory once.
+const ROWS: usize = 16;
+const TILE: usize = 1024;
+
+/// For every row i of the row-major matrix `a` (rows of length `len`) and every column j:
+/// the lane-wise sums p = sum_t a_it u_jt and q = sum_t a_it v_jt (t = lane mod LANES), combined
+/// into y_ij by `finish`; returned as columns. Parallel over rows, tiled for the cache, and
+/// compiled twice: with AVX2 and FMA, chosen at run time where the processor has them, and for
+/// the baseline target.
+fn block_product<A: Copy + Into<f64> + Sync>(
+    a: &[A],
+    len: usize,
+    u: &[Vec<f64>],
+    v: &[Vec<f64>],
+    finish: impl Fn(&[f64; LANES], &[f64; LANES]) -> C64 + Sync,
+) -> Vec<Vec<C64>> {
+    let m = u.len();
+    let nrows = a.len().checked_div(len).unwrap_or(0);
+    let mut y = vec![C64::new(0.0, 0.0); nrows * m];
+    if m == 0 || nrows == 0 {
+        return vec![vec![]; m];
+    }
+    y.par_chunks_mut(ROWS * m).enumerate().for_each(|(ci, yc)| {
+        let r0 = ci * ROWS;
+        let nr = yc.len() / m;
+        let mut acc = vec![[0.0f64; LANES]; 2 * nr * m];
+        for t0 in (0..len).step_by(TILE) {
+            let t1 = (t0 + TILE).min(len);
+            // GROUP rows at a time: each column piece loaded once for all of them
+            for g0 in (0..nr).step_by(GROUP) {
+                let rows: [&[A]; GROUP] = std::array::from_fn(|r| {
+                    let i = (r0 + (g0 + r).min(nr - 1)) * len;
+                    &a[i + t0..i + t1]
+                });
+                for j in 0..m {
+                    let sums = dots(&rows, &u[j][t0..t1], &v[j][t0..t1]);
+                    for (r, (p, q)) in sums.iter().enumerate().take(nr - g0) {
+                        let k = 2 * ((g0 + r) * m + j);
+                        acc[k].iter_mut().zip(p).for_each(|(a, b)| *a += b);
+                        acc[k + 1].iter_mut().zip(q).for_each(|(a, b)| *a += b);
+                    }
+                }
+            }
+        }
+        for (k, out) in yc.iter_mut().enumerate() {
+            *out = finish(&acc[2 * k], &acc[2 * k + 1]);
+        }
+    });
+    (0..m)
+        .map(|j| (0..nrows).map(|i| y[i * m + j]).collect())
+        .collect()
+}
+
+/// Rows handled together by `dots`.
+const GROUP: usize = 4;
+
+/// Lane sums type of `dots`: per row of the group, (p, q).
+type Sums = [([f64; LANES], [f64; LANES]); GROUP];
+
+/// Per row r of the group: p[t mod LANES] = sum a_rt u_t, q likewise with v (one tile of
+/// `block_product`). Accumulators are locals (registers); the AVX-512 build keeps all 2 GROUP
+/// of them in registers.
+#[inline]
+fn dots<A: Copy + Into<f64>>(a: &[&[A]; GROUP], u: &[f64], v: &[f64]) -> Sums {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has the features the function is compiled for
+            return unsafe { dots_avx512(a, u, v) };
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: as above
+            return unsafe { dots_avx2(a, u, v) };
+        }
+    }
+    dots_body(a, u, v, f64::mul_add_plain)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,fma")]
+fn dots_avx512<A: Copy + Into<f64>>(a: &[&[A]; GROUP], u: &[f64], v: &[f64]) -> Sums {
+    dots_body(a, u, v, f64::mul_add)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn dots_avx2<A: Copy + Into<f64>>(a: &[&[A]; GROUP], u: &[f64], v: &[f64]) -> Sums {
+    dots_body(a, u, v, f64::mul_add)
+}
+
+/// a * b + c without fusing (the baseline target has no FMA instruction; `mul_add` would
+/// call the C library).
+trait PlainMulAdd {
+    fn mul_add_plain(self, b: f64, c: f64) -> f64;
+}
+impl PlainMulAdd for f64 {
+    #[inline(always)]
+    fn mul_add_plain(self, b: f64, c: f64) -> f64 {
+        self * b + c
+    }
+}
+
+#[inline(always)]
+fn dots_body<A: Copy + Into<f64>>(
+    a: &[&[A]; GROUP],
+    u: &[f64],
+    v: &[f64],
+    fma: impl Fn(f64, f64, f64) -> f64,
+) -> Sums {
+    let mut s: Sums = [([0.0; LANES], [0.0; LANES]); GROUP];
+    let len = u.len();
+    let full = len - len % LANES;
+    for t in (0..full).step_by(LANES) {
+        let (ut, vt) = (&u[t..t + LANES], &v[t..t + LANES]);
+        for (r, row) in a.iter().enumerate() {
+            let at = &row[t..t + LANES];
+            for l in 0..LANES {
+                let al: f64 = at[l].into();
+                s[r].0[l] = fma(al, ut[l], s[r].0[l]);
+                s[r].1[l] = fma(al, vt[l], s[r].1[l]);
+            }
+        }
+    }
+    // the last len % LANES entries, into lanes 0.. (tiles start at multiples of LANES)
+    for (r, row) in a.iter().enumerate() {
+        for l in 0..len - full {
+            let al: f64 = row[full + l].into();
+            s[r].0[l] += al * u[full + l];
+            s[r].1[l] += al * v[full + l];
+        }
+    }
+    s
+}
+
+fn norm(v: &[C64]) -> f64 {
+    v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt()
+}
+
+/// <u, v> = sum conj(u) v
+fn inner(u: &[C64], v: &[C64]) -> C64 {
+    u.iter().zip(v).map(|(a, b)| a.conj() * b).sum()
+}
+
+/// One column's flexible Arnoldi process (FGMRES, Saad 1993): orthonormal basis v_k, the
+/// preconditioned vectors z_k = M^-1 v_k the answer is combined from, Hessenberg columns
+/// rotated to upper triangular form by Givens rotations (c real, s complex), and the rotated
+/// right-hand side g (|g[k]| is the residual norm after k steps).
+struct Arnoldi {
+    basis: Vec<Vec<C64>>,
+    z: Vec<Vec<C64>>,
+    r: Vec<Vec<C64>>,
+    rot: Vec<(f64, C64)>,
+    g: Vec<C64>,
+    beta: f64,
+    done: bool,
+}
+
+impl Arnoldi {
+    fn new(w: Vec<C64>) -> Arnoldi {
+        let beta = norm(&w);
+        let done = beta == 0.0;
+        let v = if done {
+            w
+        } else {
+            w.iter().map(|z| z / beta).collect()
+        };
+        Arnoldi {
+            basis: vec![v],
+            z: vec![],
+            r: vec![],
+            rot: vec![],
+            g: vec![C64::new(beta, 0.0)],
+            beta,
+            done,
+        }
+    }
+
+    fn residual(&self) -> f64 {
+        self.g.last().map_or(0.0, |g| g.norm())
+    }
+
+    /// Take z_k = M^-1 v_k and A z_k (`av`): modified Gram-Schmidt against the basis, the new
+    /// Hessenberg column through the previous rotations and a new one (Saad, Iterative
+    /// Methods, Alg. 9.5).
+    fn step(&mut self, z: Vec<C64>, mut av: Vec<C64>, tol: f64) {
+        self.z.push(z);
+        let k = self.basis.len() - 1;
+        let mut h = Vec::with_capacity(k + 2);
+        for v in &self.basis {
+            let hij = inner(v, &av);
+            av.iter_mut().zip(v).for_each(|(a, b)| *a -= hij * b);
+            h.push(hij);
+        }
+        let hn = norm(&av);
+        h.push(C64::new(hn, 0.0));
+        for (i, &(c, s)) in self.rot.iter().enumerate() {
+            let t = c * h[i] + s * h[i + 1];
+            h[i + 1] = -s.conj() * h[i] + c * h[i + 1];
+            h[i] = t;
+        }
+        // rotation zeroing h[k + 1]: c = |a| / r, s = (a / |a|) conj(b) / r
+        let (a, b) = (h[k], h[k + 1]);
+        let r = (a.norm_sqr() + b.norm_sqr()).sqrt();
+        let (c, s, phase) = if a.norm() == 0.0 {
+            (0.0, C64::new(1.0, 0.0), C64::new(1.0, 0.0))
+        } else {
+            let ph = a / a.norm();
+            (a.norm() / r, ph * b.conj() / r, ph)
+        };
+        h[k] = phase * r;
+        h.truncate(k + 1);
+        self.rot.push((c, s));
+        let gk = self.g[k];
+        self.g[k] = c * gk;
+        self.g.push(-s.conj() * gk);
+        self.r.push(h);
+        // an exact breakdown (hn = 0) means the Krylov space holds the solution
+        self.done = self.residual() <= tol * self.beta || hn == 0.0;
+        if !self.done {
+            self.basis.push(av.iter().map(|z| z / hn).collect());
+        }
+    }
+
+    /// y = R^-1 g over the steps taken, then x = Z y.
+    fn combination(&self) -> Vec<C64> {
+        let k = self.r.len();
+        let mut y = vec![C64::new(0.0, 0.0); k];
+        for i in (0..k).rev() {
+            let mut t = self.g[i];
+            for (j, yj) in y.iter().enumerate().skip(i + 1) {
+                t -= self.r[j][i] * yj;
+            }
+            y[i] = t / self.r[i][i];
+        }
+        let n = self.basis[0].len();
+        let mut out = vec![C64::new(0.0, 0.0); n];
+        for (v, yj) in self.z.iter().zip(&y) {
+            out.iter_mut().zip(v).for_each(|(o, a)| *o += yj * a);
+        }
+        out
+    }
+}
+
+/// Solve C X = W, C row-major (`SteadyAic::unsteady_rows` at `sbar`), by GMRES preconditioned
+/// with `pre` (module doc); the iteration count with the answer, or None when some column
+/// needs more than `max_iter` iterations or the final residual misses GMRES_TOL.
+pub fn gmres_rows(
+    rows: &[C64],
+    n: usize,
+    w: &Mat<C64>,
+    pre: &SteadyPreconditioner,
+    sbar: C64,
+    max_iter: usize,
+) -> Option<(Mat<C64>, usize)> {
+    if pre.n != n || w.nrows() != n || rows.len() != n * n {
+        return None;
+    }
+    let phases = pre.phases(sbar);
+    let cols: Vec<Vec<C64>> = (0..w.ncols())
+        .map(|j| w.col(j).iter().copied().collect())
+        .collect();
+    let mut arn: Vec<Arnoldi> = cols.iter().cloned().map(Arnoldi::new).collect();
+    let mut iters = 0;
+    while arn.iter().any(|a| !a.done) {
+        if iters == max_iter {
+            return None;
+        }
+        iters += 1;
+        let active: Vec<usize> = (0..arn.len()).filter(|&j| !arn[j].done).collect();
+        let v: Vec<Vec<C64>> = active
+            .iter()
+            .map(|&j| arn[j].basis.last().unwrap().clone())
+            .collect();
+        let z = pre.apply(&phases, &v);
+        let az = rows_times(rows, n, &z);
+        let mut picked: Vec<&mut Arnoldi> = arn.iter_mut().filter(|a| !a.done).collect();
+        picked
+            .par_iter_mut()
+            .zip(z.into_par_iter().zip(az.into_par_iter()))
+            .for_each(|(a, (zj, col))| a.step(zj, col, GMRES_TOL));
+    }
+    // X = Z y, and the explicit residual check
+    let x: Vec<Vec<C64>> = arn.iter().map(|a| a.combination()).collect();
+    let cx = rows_times(rows, n, &x);
+    let ok = cols.iter().zip(&cx).all(|(wj, cj)| {
+        let r: f64 = wj
+            .iter()
+            .zip(cj)
+            .map(|(a, b)| (a - b).norm_sqr())
+            .sum::<f64>()
+            .sqrt();
+        r.is_finite() && r <= 10.0 * GMRES_TOL * norm(wj)
+    });
+    ok.then(|| (Mat::from_fn(n, x.len(), |i, j| x[j][i]), iters))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gaf::GafEngine;
+    use crate::geometry::Case;
+    use crate::influence::{solve_complex_rows, Factor};
+
+    fn engine_from(text: &str, name: &str) -> GafEngine {
+        GafEngine::from_case(&Case::from_json(text, name).unwrap()).unwrap()
+    }
+
+    fn engine(file: &str, mach: Option<f64>) -> GafEngine {
+        let path = format!("{}/modes/{file}", env!("CARGO_MANIFEST_DIR"));
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        if let Some(m) = mach {
+            v["flow"]["mach"] = m.into();
+        }
+        engine_from(&v.to_string(), file)
+    }
+
+    /// The normalwash of the engine's modes at s_bar, as `GafEngine` forms it.
+    fn normalwash(eng: &GafEngine, sb: C64) -> Mat<C64> {
+        let m = &eng.modes;
+        Mat::from_fn(m.h_ctrl.nrows(), m.h_ctrl.ncols(), |i, j| {
+            C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
+        })
+    }
+
+    fn rel_diff(a: &Mat<C64>, b: &Mat<C64>) -> f64 {
+        let (mut d, mut s) = (0.0f64, 0.0f64);
+        for j in 0..a.ncols() {
+            for i in 0..a.nrows() {
+                d = d.max((a[(i, j)] - b[(i, j)]).norm());
+                s = s.max(b[(i, j)].norm());
+            }
+        }
+        d / s
+    }
+
+    /// The tiled, vectorized block product against the plain sum, on sizes that are not
+    /// multiples of the lanes, the tile or the row groups.
+    #[test]
+    fn rows_times_matches_plain_product() {
+        let (n, m) = (37, 3);
+        let mut seed = 1u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let a: Vec<C64> = (0..n * n).map(|_| C64::new(next(), next())).collect();
+        let x: Vec<Vec<C64>> = (0..m)
+            .map(|_| (0..n).map(|_| C64::new(next(), next())).collect())
+            .collect();
+        let y = rows_times(&a, n, &x);
+        for j in 0..m {
+            for i in 0..n {
+                let want: C64 = (0..n).map(|k| a[i * n + k] * x[j][k]).sum();
+                assert!((y[j][i] - want).norm() < 1e-13, "{i} {j}");
+            }
+        }
+    }
+
+    /// GMRES gives the LU's answer (to 1e-10 relative; GMRES_TOL is on the residual) on meshes
+    /// with image groups (ground effect), a pylon, a duct with vane, the Table 1 wing and a
+    /// supersonic wing, in both half planes, within 40 iterations.
+    #[test]
+    fn gmres_matches_lu() {
+        let cases = [
+            ("rect_ar4_ground0.5.json", None, C64::new(-0.2, 0.8)),
+            ("swept_wing_pylon.json", None, C64::new(0.3, 0.3)),
+            ("duct_vane.json", None, C64::new(-0.1, 0.5)),
+            ("ueda_ar3.json", None, C64::new(0.1, 1.0)),
+            ("rect_ar4_m08.json", Some(1.5), C64::new(-0.4, 0.6)),
+        ];
+        for (file, mach, p) in cases {
+            let eng = engine(file, mach);
+            let n = eng.aic.n;
+            let sb = p / eng.b();
+            let rows = eng.aic.unsteady_rows(sb, Factor::Direct).unwrap();
+            let w = normalwash(&eng, sb);
+            let pre = SteadyPreconditioner::new(&eng.aic).unwrap();
+            let (x, its) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();
+            let lu = solve_complex_rows(&rows, n, &w).unwrap();
+            let d = rel_diff(&x, &lu);
+            assert!(d < 1e-10 && its <= 40, "{file}: {its} iterations, {d:.2e}");
+        }
+    }
+
+    /// A zero right-hand side gives zero (its column takes no step); too few iterations give
+    /// None (the caller's fallback), as does a preconditioner of another size.
+    #[test]
+    fn gmres_columns_and_giving_up() {
+        let eng = engine("rect_ar4.json", None);
+        let n = eng.aic.n;
+        let sb = C64::new(0.0, 0.8) / eng.b();
+        let rows = eng.aic.unsteady_rows(sb, Factor::Direct).unwrap();
+        let mut w = normalwash(&eng, sb);
+        w.col_mut(1).fill(C64::new(0.0, 0.0));
+        let pre = SteadyPreconditioner::new(&eng.aic).unwrap();
+        let (x, _) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();
+        assert!(x.col(1).iter().all(|z| *z == C64::new(0.0, 0.0)));
+        assert!(rel_diff(&x, &solve_complex_rows(&rows, n, &w).unwrap()) < 1e-10);
+        assert!(gmres_rows(&rows, n, &w, &pre, sb, 2).is_none());
+        let other = SteadyPreconditioner::new(&engine("swept_wing.json", None).aic).unwrap();
+        assert!(gmres_rows(&rows, n, &w, &other, sb, GMRES_MAX_ITER).is_none());
+    }
+
+    /// The budget model: GMRES only for large N and few right-hand sides.
+    #[test]
+    fn budget_grows_with_n_and_falls_with_modes() {
+        assert!(iteration_budget(1000, 2) < GMRES_MIN_BUDGET);
+        assert!(iteration_budget(4000, 2) >= 40);
+        assert!(iteration_budget(4000, 10) < GMRES_MIN_BUDGET);
+        assert_eq!(iteration_budget(100_000, 1), GMRES_MAX_ITER);
+    }
+
+    /// Through the engine: a wing of 1980 panels and one mode is solved by GMRES (the budget
+    /// allows it) and Q equals the LU's to 1e-10 of max |Q|, on a table point; with the
+    /// iterative solve switched off the LU is used.
+    #[test]
+    fn engine_solves_large_systems_iteratively() {
+        let text = r#"{"name": "wing-1980", "flow": {"mach": 0.5, "ref_length": 0.5},
+            "surfaces": [{"name": "wing", "kind": "wing", "segments": [{"root_le": [0, -2, 0],
+              "root_chord": 1, "tip_le": [0, 2, 0], "tip_chord": 1, "nchord": 30,
+              "nspan": 66}]}],
+            "modes": [{"name": "pitch", "kind": "pitch", "point": [0.25, 0, 0]}]}"#;
+        let eng = engine_from(text, "wing-1980");
+        assert_eq!(eng.aic.n, 1980);
+        assert!(iteration_budget(1980, 1) >= GMRES_MIN_BUDGET);
+        let p = C64::new(-0.1, 0.6);
+        let qi = eng.q_table(p, 1.0).unwrap();
+        let (solves, its, fallbacks) = eng.gmres_counts();
+        assert!(
+            solves == 1 && fallbacks == 0 && its > 0,
+            "{solves} {its} {fallbacks}"
+        );
+        eng.set_iterative(false);
+        let ql = eng.q_table(p, 1.0).unwrap();
+        assert_eq!(eng.gmres_counts().0, 1);
+        let d = (&qi - &ql).iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let s = ql.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!(d < 1e-10 * s, "{:.2e}", d / s);
+    }
+}

@@ -120,6 +120,19 @@ pub fn run(args: &Args) -> Result<()> {
         t0.elapsed().as_secs_f64(),
         args.out.display()
     );
+    let (solves, its, fallbacks) = eng.gmres_counts();
+    if solves + fallbacks > 0 {
+        println!(
+            "solver: GMRES preconditioned by C_0 at {solves} points ({:.1} iterations each), the \
+             LU at the others{}",
+            its as f64 / solves.max(1) as f64,
+            if fallbacks > 0 {
+                format!(" ({fallbacks} after GMRES ran out of iterations)")
+            } else {
+                String::new()
+            }
+        );
+    }
     if let Some(prefix) = &args.plot {
         plot_rays(&file, &rays, &args.elements, prefix)?;
     }

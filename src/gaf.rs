@@ -120,9 +120,15 @@ pub struct GafEngine {
     gmres_limit: std::sync::atomic::AtomicU64,
     /// Whether large systems are solved iteratively (default true; `set_iterative`).
     iterative: std::sync::atomic::AtomicBool,
-    /// Solves by GMRES, their iterations, and fallbacks to the LU.
-    gmres_counts: [std::sync::atomic::AtomicUsize; 3],
+    /// Solves by GMRES, their iterations, fallbacks to the LU, and points sent to the LU
+    /// because their expected iterations exceed the budget.
+    gmres_counts: [std::sync::atomic::AtomicUsize; 4],
+    /// (|s_bar|, iterations) of the GMRES solves at the smallest and the largest |s_bar|.
+    gmres_range: std::sync::Mutex<Option<(Solved, Solved)>>,
 }
+
+/// (|s_bar|, iterations) of one GMRES solve.
+type Solved = (f64, usize);
 
 /// `GafEngine::resolution` above which `resolution_note` speaks (about 1 % error).
 pub const RESOLUTION_NOTE: f64 = 0.1;
@@ -151,6 +157,7 @@ impl GafEngine {
             gmres_limit: std::sync::atomic::AtomicU64::new(f64::INFINITY.to_bits()),
             iterative: std::sync::atomic::AtomicBool::new(true),
             gmres_counts: Default::default(),
+            gmres_range: std::sync::Mutex::new(None),
         })
     }
 
@@ -260,25 +267,39 @@ impl GafEngine {
     }
 
     /// Solve C(s) X = W (C row-major at s_bar): by preconditioned GMRES where its iteration
-    /// budget allows (`influence::krylov::iteration_budget`, large N and few modes) and it has
-    /// not run out at a |s_bar| this small before, else (or when it runs out) by the LU.
+    /// budget allows (`influence::krylov::iteration_budget`, large N and few modes), it has
+    /// not run out at a |s_bar| this small before, and the counts of earlier solves do not
+    /// extrapolate beyond the budget (`krylov::expected_iterations`); else (or when it runs out)
+    /// by the LU.
     fn solve(&self, sbar: C64, rows: &[C64], w: &faer::Mat<C64>) -> Result<faer::Mat<C64>> {
         use crate::influence::krylov;
         use std::sync::atomic::Ordering::Relaxed;
         let n = w.nrows();
         let budget = krylov::iteration_budget(n, w.ncols());
         let limit = f64::from_bits(self.gmres_limit.load(Relaxed));
-        if self.iterative.load(Relaxed) && budget >= krylov::GMRES_MIN_BUDGET && sbar.norm() < limit
-        {
-            if let Some(pre) = self.preconditioner() {
+        let s = sbar.norm();
+        if self.iterative.load(Relaxed) && budget >= krylov::GMRES_MIN_BUDGET && s < limit {
+            let range = *self.gmres_range.lock().unwrap();
+            let expected = range.and_then(|(lo, hi)| krylov::expected_iterations(lo, hi, s));
+            if expected.is_some_and(|e| e > budget as f64) {
+                self.gmres_counts[3].fetch_add(1, Relaxed);
+            } else if let Some(pre) = self.preconditioner() {
                 if let Some((x, its)) = krylov::gmres_rows(rows, n, w, pre, sbar, budget) {
                     self.gmres_counts[0].fetch_add(1, Relaxed);
                     self.gmres_counts[1].fetch_add(its, Relaxed);
+                    let mut r = self.gmres_range.lock().unwrap();
+                    *r = Some(match *r {
+                        None => ((s, its), (s, its)),
+                        Some((lo, hi)) => (
+                            if s < lo.0 { (s, its) } else { lo },
+                            if s > hi.0 { (s, its) } else { hi },
+                        ),
+                    });
                     return Ok(x);
                 }
                 self.gmres_counts[2].fetch_add(1, Relaxed);
                 let _ = self.gmres_limit.fetch_update(Relaxed, Relaxed, |b| {
-                    Some(f64::from_bits(b).min(sbar.norm()).to_bits())
+                    Some(f64::from_bits(b).min(s).to_bits())
                 });
             }
         }
@@ -299,10 +320,11 @@ impl GafEngine {
             .store(on, std::sync::atomic::Ordering::Relaxed);
     }
 
-    /// (solves by GMRES, their iterations in all, fallbacks to the LU) so far.
-    pub fn gmres_counts(&self) -> (usize, usize, usize) {
+    /// (solves by GMRES, their iterations in all, fallbacks to the LU after GMRES ran out,
+    /// points sent to the LU by the iteration extrapolation) so far.
+    pub fn gmres_counts(&self) -> (usize, usize, usize, usize) {
         let c = |k: usize| self.gmres_counts[k].load(std::sync::atomic::Ordering::Relaxed);
-        (c(0), c(1), c(2))
+        (c(0), c(1), c(2), c(3))
     }
 
     fn q_with(&self, p: C64, f: crate::influence::Factor) -> Result<DMatrix<C64>> {

@@ -23,7 +23,11 @@ fn gaf_reports_the_iterative_solver() {
         .output()
         .expect("run splane");
     let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     assert!(
         stdout.contains("solver: GMRES preconditioned by C_0 at 3 points"),
         "{stdout}"

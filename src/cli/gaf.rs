@@ -120,17 +120,26 @@ pub fn run(args: &Args) -> Result<()> {
         t0.elapsed().as_secs_f64(),
         args.out.display()
     );
-    let (solves, its, fallbacks) = eng.gmres_counts();
-    if solves + fallbacks > 0 {
+    let (solves, its, fallbacks, skipped) = eng.gmres_counts();
+    if solves + fallbacks + skipped > 0 {
+        let mut why = vec![];
+        if fallbacks > 0 {
+            why.push(format!("{fallbacks} after GMRES ran out of iterations"));
+        }
+        if skipped > 0 {
+            why.push(format!(
+                "{skipped} where the iteration counts so far extrapolate beyond the budget"
+            ));
+        }
+        let why = if why.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", why.join("; "))
+        };
         println!(
             "solver: GMRES preconditioned by C_0 at {solves} points ({:.1} iterations each), the \
-             LU at the others{}",
+             LU at the others{why}",
             its as f64 / solves.max(1) as f64,
-            if fallbacks > 0 {
-                format!(" ({fallbacks} after GMRES ran out of iterations)")
-            } else {
-                String::new()
-            }
         );
     }
     if let Some(prefix) = &args.plot {

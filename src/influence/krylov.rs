@@ -61,6 +61,24 @@ pub fn iteration_budget(n: usize, m: usize) -> usize {
 /// spread the scaling by more than e^15 and the preconditioner falls back to C_0 alone.
 const PHASE_MAX: f64 = 15.0;
 
+/// Iterations expected at |s_bar| = `s` from earlier solves of the same mesh, given as
+/// (|s_bar|, iterations) of the smallest and the largest |s_bar| solved: the counts grow about
+/// linearly with |s_bar| (bench wing: 9, 14, 23, 44 at |p| = 0.1, 0.42, 0.82, 2), so beyond the
+/// largest they are extrapolated along the line through the two (through the origin, which
+/// overestimates, when they are closer than a factor 1.2). None (try it) within the range
+/// solved, beyond 3 times its top (too far to extrapolate) or without history.
+pub fn expected_iterations(lo: (f64, usize), hi: (f64, usize), s: f64) -> Option<f64> {
+    if !(s > hi.0 && s <= 3.0 * hi.0) || hi.0 <= 0.0 {
+        return None;
+    }
+    let slope = if hi.0 > 1.2 * lo.0 {
+        (hi.1 as f64 - lo.1 as f64) / (hi.0 - lo.0)
+    } else {
+        hi.1 as f64 / hi.0
+    };
+    Some(hi.1 as f64 + slope.max(0.0) * (s - hi.0))
+}
+
 /// The single-precision LU of C_0 and the x of the receivers and sources, for M^-1.
 pub struct SteadyPreconditioner {
     n: usize,
@@ -576,6 +594,23 @@ mod tests {
         assert!(gmres_rows(&rows, n, &w, &other, sb, GMRES_MAX_ITER).is_none());
     }
 
+    /// The extrapolation of iteration counts along |s_bar| (bench wing, |p| = 0.42 and 0.82
+    /// solved in 14 and 23: |p| = 2 expects about 50, beyond the budget of 42 there).
+    #[test]
+    fn iteration_counts_extrapolate() {
+        let (lo, hi) = ((0.84, 14), (1.64, 23));
+        let e = expected_iterations(lo, hi, 4.0).unwrap();
+        assert!(
+            (e - 49.55).abs() < 0.01 && e > iteration_budget(4000, 2) as f64,
+            "{e}"
+        );
+        assert!(expected_iterations(lo, hi, 1.0).is_none());
+        assert!(expected_iterations(lo, hi, 6.0).is_none());
+        // one point: through the origin
+        let e = expected_iterations(hi, hi, 2.0).unwrap();
+        assert!((e - 23.0 * 2.0 / 1.64).abs() < 1e-9);
+    }
+
     /// The budget model: GMRES only for large N and few right-hand sides.
     #[test]
     fn budget_grows_with_n_and_falls_with_modes() {
@@ -600,7 +635,7 @@ mod tests {
         assert!(iteration_budget(1980, 1) >= GMRES_MIN_BUDGET);
         let p = C64::new(-0.1, 0.6);
         let qi = eng.q_table(p, 1.0).unwrap();
-        let (solves, its, fallbacks) = eng.gmres_counts();
+        let (solves, its, fallbacks, _) = eng.gmres_counts();
         assert!(
             solves == 1 && fallbacks == 0 && its > 0,
             "{solves} {its} {fallbacks}"

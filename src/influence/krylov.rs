@@ -3,27 +3,29 @@
 //!
 //! Why: a dense complex LU costs (8/3) N^3 real operations at every s-plane point, four times
 //! the steady real LU; at N = 4000 it is most of a Q point (README, Benchmarks). But C(s) tends
-//! to C_0 where the unsteady factor does (seed Eq. 5: Kbar_p -> 1 as xi -> 0), so the inverse
-//! of C_0, computed once per Mach number, is a preconditioner whose quality does not depend on
-//! the paneling, and each iteration then costs one pass over C(s) and one over C_0^-1 (O(N^2),
-//! memory-bound). The preconditioner is
+//! to C_0 where the unsteady factor does (seed Eq. 5: Kbar_p -> 1 as xi -> 0), so C_0's LU,
+//! computed once per Mach number, is a preconditioner whose quality does not depend on the
+//! paneling (iteration counts are the same at N = 250, 1000 and 4000), and each iteration then
+//! costs one pass over C(s) and a pair of triangular solves with C_0's LU (O(N^2)). The
+//! preconditioner is
 //!
 //!   M = D_r C_0 D_s,  D_r = diag exp(-s_bar (x_i - x_c)),  D_s = diag exp(s_bar (x_j - x_c)),
 //!
 //! i.e. M_ij = exp(-s_bar (x_i - x_j)) C_0,ij with x_i the receiver's control point and x_j the
-//! source's load point: the phase e^{-s xi / U} with which a disturbance shed at x_j reaches
-//! x_i downstream by convection (the wake's part of the kernel), so M^-1 = D_s^-1 C_0^-1 D_r^-1
+//! source's load point: the phase e^{-s (x_i - x_j) / U} with which a disturbance shed at x_j
+//! reaches x_i downstream by convection (the wake's part of the kernel), so M^-1 = D_s^-1 C_0^-1 D_r^-1
 //! costs no more than C_0^-1. x_c (the mean x) only keeps the factors near 1; the product does
 //! not depend on it. Measured on the AR 4 bench wing, N = 1000, relative residual 1e-12:
 //! 20 iterations at p = -0.2 + 0.8i against 25 with C_0 alone, 37 against 49 at p = 2i, 9
 //! against 10 at p = 0.1i (the exponent scale 0.5, 0.8, 1.2 instead of 1 needed more).
 //!
-//! GMRES (Saad & Schultz 1986) runs the right-hand sides in lockstep, one Arnoldi process per
-//! column, so that every iteration reads C(s) and C_0^-1 once for all of them (`rows_times`,
-//! `inverse_times`: row-parallel products over row-major matrices). Right preconditioning
-//! keeps the monitored residual the true one, W - C X; the answer is accepted only after a
-//! final explicit residual W - C X in double precision meets the tolerance, otherwise the
-//! caller falls back to the LU (`None`).
+//! Flexible GMRES (Saad 1993; GMRES: Saad & Schultz 1986) runs the right-hand sides in
+//! lockstep, one Arnoldi process per column, so that every iteration reads C(s) once for all
+//! of them (`rows_times`, a row-parallel, cache-tiled product) and solves with C_0's LU once
+//! for their 2 m real and imaginary parts. Right preconditioning keeps the monitored residual
+//! the true one, W - C X; the answer is accepted only after a final explicit residual
+//! W - C X in double precision meets 10 GMRES_TOL, otherwise the caller falls back to the LU
+//! (`None`).
 use faer::Mat;
 use rayon::prelude::*;
 
@@ -32,15 +34,16 @@ use super::{linalg_pool, SteadyAic};
 use crate::C64;
 
 /// Relative residual ||w_j - C x_j|| / ||w_j|| at which a column is accepted. The mixed
-/// LU reaches about eps sqrt(N) ||C|| ||x||; 1e-12 keeps Q within about 1e-11 of it (test
-/// `krylov_matches_lu`), far inside the table's own 1e-6.
+/// LU reaches about eps sqrt(N) ||C|| ||x||; 1e-12 keeps the answer within about 1e-12 of
+/// it (tests `gmres_matches_lu`, `engine_solves_large_systems_iteratively`), far inside the
+/// table's own 1e-6.
 pub const GMRES_TOL: f64 = 1e-12;
 
 /// Most iterations ever taken before the fallback to the LU.
 pub const GMRES_MAX_ITER: usize = 50;
 
 /// Smallest `iteration_budget` for which the iterative solve is tried: typical points need
-/// 9-25 iterations (module doc), 45 at |p| = 2 on the bench wing; a solve that runs out costs
+/// 9-25 iterations (module doc), 44 at |p| = 2 on the bench wing; a solve that runs out costs
 /// the budget's iterations and then the LU, once per engine (`GafEngine` keeps to the LU from
 /// that |p| on).
 pub const GMRES_MIN_BUDGET: usize = 25;

@@ -112,23 +112,10 @@ pub struct GafEngine {
     building: std::sync::Mutex<Vec<u64>>,
     /// Smallest |s_bar| a fan table is built for (set by `prepare`), as f64 bits.
     reserve: std::sync::atomic::AtomicU64,
-    /// The iterative solve's preconditioner (`influence::krylov`), built on first use; None
-    /// if C_0 has no single-precision LU.
-    precond: std::sync::OnceLock<Option<crate::influence::krylov::SteadyPreconditioner>>,
-    /// Smallest |s_bar| at which the iterative solve ran out of iterations, as f64 bits:
-    /// points at or beyond it go to the LU directly.
-    gmres_limit: std::sync::atomic::AtomicU64,
-    /// Whether large systems are solved iteratively (default true; `set_iterative`).
-    iterative: std::sync::atomic::AtomicBool,
-    /// Solves by GMRES, their iterations, fallbacks to the LU, and points sent to the LU
-    /// because their expected iterations exceed the budget.
-    gmres_counts: [std::sync::atomic::AtomicUsize; 4],
-    /// (|s_bar|, iterations) of the GMRES solves at the smallest and the largest |s_bar|.
-    gmres_range: std::sync::Mutex<Option<(Solved, Solved)>>,
+    /// The iterative solve of large systems (`influence::krylov::Iterative`: when to use it,
+    /// its preconditioner and its record).
+    iterative: crate::influence::krylov::Iterative,
 }
-
-/// (|s_bar|, iterations) of one GMRES solve.
-type Solved = (f64, usize);
 
 /// `GafEngine::resolution` above which `resolution_note` speaks (about 1 % error).
 pub const RESOLUTION_NOTE: f64 = 0.1;
@@ -153,11 +140,7 @@ impl GafEngine {
             tables: std::sync::Mutex::new(vec![]),
             building: std::sync::Mutex::new(vec![]),
             reserve: std::sync::atomic::AtomicU64::new(0),
-            precond: std::sync::OnceLock::new(),
-            gmres_limit: std::sync::atomic::AtomicU64::new(f64::INFINITY.to_bits()),
-            iterative: std::sync::atomic::AtomicBool::new(true),
-            gmres_counts: Default::default(),
-            gmres_range: std::sync::Mutex::new(None),
+            iterative: Default::default(),
         })
     }
 
@@ -266,65 +249,29 @@ impl GafEngine {
         Ok(q)
     }
 
-    /// Solve C(s) X = W (C row-major at s_bar): by preconditioned GMRES where its iteration
-    /// budget allows (`influence::krylov::iteration_budget`, large N and few modes), it has
-    /// not run out at a |s_bar| this small before, and the counts of earlier solves do not
-    /// extrapolate beyond the budget (`krylov::expected_iterations`); else (or when it runs out)
-    /// by the LU.
+    /// Solve C(s) X = W (C row-major at s_bar): by preconditioned GMRES where
+    /// `influence::krylov::Iterative` takes it (large N, few modes), else by the LU.
     fn solve(&self, sbar: C64, rows: &[C64], w: &faer::Mat<C64>) -> Result<faer::Mat<C64>> {
-        use crate::influence::krylov;
-        use std::sync::atomic::Ordering::Relaxed;
-        let n = w.nrows();
-        let budget = krylov::iteration_budget(n, w.ncols());
-        let limit = f64::from_bits(self.gmres_limit.load(Relaxed));
-        let s = sbar.norm();
-        if self.iterative.load(Relaxed) && budget >= krylov::GMRES_MIN_BUDGET && s < limit {
-            let range = *self.gmres_range.lock().unwrap();
-            let expected = range.and_then(|(lo, hi)| krylov::expected_iterations(lo, hi, s));
-            if expected.is_some_and(|e| e > budget as f64) {
-                self.gmres_counts[3].fetch_add(1, Relaxed);
-            } else if let Some(pre) = self.preconditioner() {
-                if let Some((x, its)) = krylov::gmres_rows(rows, n, w, pre, sbar, budget) {
-                    self.gmres_counts[0].fetch_add(1, Relaxed);
-                    self.gmres_counts[1].fetch_add(its, Relaxed);
-                    let mut r = self.gmres_range.lock().unwrap();
-                    *r = Some(match *r {
-                        None => ((s, its), (s, its)),
-                        Some((lo, hi)) => (
-                            if s < lo.0 { (s, its) } else { lo },
-                            if s > hi.0 { (s, its) } else { hi },
-                        ),
-                    });
-                    return Ok(x);
-                }
-                self.gmres_counts[2].fetch_add(1, Relaxed);
-                let _ = self.gmres_limit.fetch_update(Relaxed, Relaxed, |b| {
-                    Some(f64::from_bits(b).min(s).to_bits())
-                });
-            }
+        match self.iterative.solve(&self.aic, sbar, rows, w) {
+            Some(x) => Ok(x),
+            None => crate::influence::solve_complex_rows(rows, w.nrows(), w),
         }
-        crate::influence::solve_complex_rows(rows, n, w)
     }
 
     /// The iterative solve's preconditioner, built on first use (None if C_0 has no
     /// single-precision LU).
     pub fn preconditioner(&self) -> Option<&crate::influence::krylov::SteadyPreconditioner> {
-        self.precond
-            .get_or_init(|| crate::influence::krylov::SteadyPreconditioner::new(&self.aic))
-            .as_ref()
+        self.iterative.preconditioner(&self.aic)
     }
 
-    /// Whether systems large enough (`solve`) are solved iteratively (default true).
+    /// Whether systems large enough are solved iteratively (default true).
     pub fn set_iterative(&self, on: bool) {
-        self.iterative
-            .store(on, std::sync::atomic::Ordering::Relaxed);
+        self.iterative.enable(on);
     }
 
-    /// (solves by GMRES, their iterations in all, fallbacks to the LU after GMRES ran out,
-    /// points sent to the LU by the iteration extrapolation) so far.
-    pub fn gmres_counts(&self) -> (usize, usize, usize, usize) {
-        let c = |k: usize| self.gmres_counts[k].load(std::sync::atomic::Ordering::Relaxed);
-        (c(0), c(1), c(2), c(3))
+    /// The iterative solve's record so far (`krylov::Record`).
+    pub fn iterative_record(&self) -> crate::influence::krylov::Record {
+        self.iterative.record()
     }
 
     fn q_with(&self, p: C64, f: crate::influence::Factor) -> Result<DMatrix<C64>> {

@@ -120,7 +120,13 @@ pub fn run(args: &Args) -> Result<()> {
         t0.elapsed().as_secs_f64(),
         args.out.display()
     );
-    let (solves, its, fallbacks, skipped) = eng.gmres_counts();
+    let splane::influence::krylov::Record {
+        solves,
+        iterations: its,
+        fallbacks,
+        skipped,
+        ..
+    } = eng.iterative_record();
     if solves + fallbacks + skipped > 0 {
         let mut why = vec![];
         if fallbacks > 0 {

@@ -82,6 +82,103 @@ pub fn expected_iterations(lo: (f64, usize), hi: (f64, usize), s: f64) -> Option
     Some(hi.1 as f64 + slope.max(0.0) * (s - hi.0))
 }
 
+/// What the iterative solves of one mesh have done so far.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Record {
+    /// Solves by GMRES and their iterations in all.
+    pub solves: usize,
+    pub iterations: usize,
+    /// Points sent to the LU after GMRES ran out of iterations.
+    pub fallbacks: usize,
+    /// Points sent to the LU without trying, their expected iterations being over the budget.
+    pub skipped: usize,
+    /// (|s_bar|, iterations) of the solves at the smallest and the largest |s_bar|.
+    pub range: Option<((f64, usize), (f64, usize))>,
+    /// Smallest |s_bar| at which GMRES ran out: points at or beyond it go to the LU.
+    pub limit: Option<f64>,
+}
+
+/// The iterative solve of one mesh's systems: whether to use it at a point (the budget,
+/// the record of earlier points), its preconditioner (built on first use) and the record.
+#[derive(Default)]
+pub struct Iterative {
+    disabled: std::sync::atomic::AtomicBool,
+    precond: std::sync::OnceLock<Option<SteadyPreconditioner>>,
+    record: std::sync::Mutex<Record>,
+}
+
+impl Iterative {
+    /// X of C X = W (C row-major at s_bar) by GMRES, or None where the caller should use the
+    /// LU: the budget is below GMRES_MIN_BUDGET (`iteration_budget`), GMRES ran out at a
+    /// |s_bar| this small before, the counts so far extrapolate beyond the budget
+    /// (`expected_iterations`), C_0 has no preconditioner, or GMRES runs out now.
+    pub fn solve(
+        &self,
+        aic: &SteadyAic,
+        sbar: C64,
+        rows: &[C64],
+        w: &Mat<C64>,
+    ) -> Option<Mat<C64>> {
+        let n = w.nrows();
+        let budget = iteration_budget(n, w.ncols());
+        let s = sbar.norm();
+        if self.disabled.load(std::sync::atomic::Ordering::Relaxed) || budget < GMRES_MIN_BUDGET {
+            return None;
+        }
+        {
+            let mut r = self.record.lock().unwrap();
+            if r.limit.is_some_and(|l| s >= l) {
+                return None;
+            }
+            let expected = r.range.and_then(|(lo, hi)| expected_iterations(lo, hi, s));
+            if expected.is_some_and(|e| e > budget as f64) {
+                r.skipped += 1;
+                return None;
+            }
+        }
+        let pre = self.preconditioner(aic)?;
+        let out = gmres_rows(rows, n, w, pre, sbar, budget);
+        let mut r = self.record.lock().unwrap();
+        match &out {
+            Some((_, its)) => {
+                let its = *its;
+                r.solves += 1;
+                r.iterations += its;
+                r.range = Some(match r.range {
+                    None => ((s, its), (s, its)),
+                    Some((lo, hi)) => (
+                        if s < lo.0 { (s, its) } else { lo },
+                        if s > hi.0 { (s, its) } else { hi },
+                    ),
+                });
+            }
+            None => {
+                r.fallbacks += 1;
+                r.limit = Some(r.limit.map_or(s, |l| l.min(s)));
+            }
+        }
+        out.map(|(x, _)| x)
+    }
+
+    /// The preconditioner of `aic`, built on first use (None if C_0 has no single-precision
+    /// LU).
+    pub fn preconditioner(&self, aic: &SteadyAic) -> Option<&SteadyPreconditioner> {
+        self.precond
+            .get_or_init(|| SteadyPreconditioner::new(aic))
+            .as_ref()
+    }
+
+    /// Use the iterative solve where it pays (default) or never.
+    pub fn enable(&self, on: bool) {
+        self.disabled
+            .store(!on, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    pub fn record(&self) -> Record {
+        *self.record.lock().unwrap()
+    }
+}
+
 /// The single-precision LU of C_0 and the x of the receivers and sources, for M^-1.
 pub struct SteadyPreconditioner {
     n: usize,
@@ -638,14 +735,14 @@ mod tests {
         assert!(iteration_budget(1980, 1) >= GMRES_MIN_BUDGET);
         let p = C64::new(-0.1, 0.6);
         let qi = eng.q_table(p, 1.0).unwrap();
-        let (solves, its, fallbacks, _) = eng.gmres_counts();
+        let r = eng.iterative_record();
         assert!(
-            solves == 1 && fallbacks == 0 && its > 0,
-            "{solves} {its} {fallbacks}"
+            r.solves == 1 && r.fallbacks == 0 && r.iterations > 0,
+            "{r:?}"
         );
         eng.set_iterative(false);
         let ql = eng.q_table(p, 1.0).unwrap();
-        assert_eq!(eng.gmres_counts().0, 1);
+        assert_eq!(eng.iterative_record().solves, 1);
         let d = (&qi - &ql).iter().map(|z| z.norm()).fold(0.0, f64::max);
         let s = ql.iter().map(|z| z.norm()).fold(0.0, f64::max);
         assert!(d < 1e-10 * s, "{:.2e}", d / s);

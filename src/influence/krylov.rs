@@ -294,11 +294,11 @@ const TILE: usize = 1024;
 
 /// For every row i of the row-major matrix `a` (rows of length `len`) and every column j:
 /// the lane-wise sums p = sum_t a_it u_jt and q = sum_t a_it v_jt (t = lane mod LANES), combined
-/// into y_ij by `finish`; returned as columns. Parallel over rows, tiled for the cache, and
-/// compiled twice: with AVX2 and FMA, chosen at run time where the processor has them, and for
-/// the baseline target.
-fn block_product<A: Copy + Into<f64> + Sync>(
-    a: &[A],
+/// into y_ij by `finish`; returned as columns. Parallel over rows, tiled for the cache; the
+/// inner sums are compiled for AVX-512, for AVX2 with FMA and for the baseline target, chosen
+/// at run time (`dots`).
+fn block_product(
+    a: &[f64],
     len: usize,
     u: &[Vec<f64>],
     v: &[Vec<f64>],
@@ -318,7 +318,7 @@ fn block_product<A: Copy + Into<f64> + Sync>(
             let t1 = (t0 + TILE).min(len);
             // GROUP rows at a time: each column piece loaded once for all of them
             for g0 in (0..nr).step_by(GROUP) {
-                let rows: [&[A]; GROUP] = std::array::from_fn(|r| {
+                let rows: [&[f64]; GROUP] = std::array::from_fn(|r| {
                     let i = (r0 + (g0 + r).min(nr - 1)) * len;
                     &a[i + t0..i + t1]
                 });
@@ -351,7 +351,7 @@ type Sums = [([f64; LANES], [f64; LANES]); GROUP];
 /// `block_product`). Accumulators are locals (registers); the AVX-512 build keeps all 2 GROUP
 /// of them in registers.
 #[inline]
-fn dots<A: Copy + Into<f64>>(a: &[&[A]; GROUP], u: &[f64], v: &[f64]) -> Sums {
+fn dots(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f") {
@@ -368,13 +368,13 @@ fn dots<A: Copy + Into<f64>>(a: &[&[A]; GROUP], u: &[f64], v: &[f64]) -> Sums {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
-fn dots_avx512<A: Copy + Into<f64>>(a: &[&[A]; GROUP], u: &[f64], v: &[f64]) -> Sums {
+fn dots_avx512(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
     dots_body(a, u, v, f64::mul_add)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn dots_avx2<A: Copy + Into<f64>>(a: &[&[A]; GROUP], u: &[f64], v: &[f64]) -> Sums {
+fn dots_avx2(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
     dots_body(a, u, v, f64::mul_add)
 }
 
@@ -391,8 +391,8 @@ impl PlainMulAdd for f64 {
 }
 
 #[inline(always)]
-fn dots_body<A: Copy + Into<f64>>(
-    a: &[&[A]; GROUP],
+fn dots_body(
+    a: &[&[f64]; GROUP],
     u: &[f64],
     v: &[f64],
     fma: impl Fn(f64, f64, f64) -> f64,
@@ -405,18 +405,16 @@ fn dots_body<A: Copy + Into<f64>>(
         for (r, row) in a.iter().enumerate() {
             let at = &row[t..t + LANES];
             for l in 0..LANES {
-                let al: f64 = at[l].into();
-                s[r].0[l] = fma(al, ut[l], s[r].0[l]);
-                s[r].1[l] = fma(al, vt[l], s[r].1[l]);
+                s[r].0[l] = fma(at[l], ut[l], s[r].0[l]);
+                s[r].1[l] = fma(at[l], vt[l], s[r].1[l]);
             }
         }
     }
     // the last len % LANES entries, into lanes 0.. (tiles start at multiples of LANES)
     for (r, row) in a.iter().enumerate() {
         for l in 0..len - full {
-            let al: f64 = row[full + l].into();
-            s[r].0[l] += al * u[full + l];
-            s[r].1[l] += al * v[full + l];
+            s[r].0[l] += row[full + l] * u[full + l];
+            s[r].1[l] += row[full + l] * v[full + l];
         }
     }
     s

@@ -223,16 +223,21 @@ impl GafEngine {
         Ok(())
     }
 
+    /// The modes' normalwash w/U = dh/dx + s_bar h at the control points (METHOD.md): rows =
+    /// panels, columns = modes.
+    pub fn normalwash(&self, sbar: C64) -> faer::Mat<C64> {
+        let m = &self.modes;
+        faer::Mat::from_fn(m.h_ctrl.nrows(), m.h_ctrl.ncols(), |i, j| {
+            C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sbar * m.h_ctrl[(i, j)]
+        })
+    }
+
     /// Q(p) from a given assembly of C(s) (row-major).
     fn q_from_rows(&self, p: C64, rows: &[C64]) -> Result<DMatrix<C64>> {
         let m = &self.modes;
         let (np, nm) = (m.h_ctrl.nrows(), m.h_ctrl.ncols());
         let sb = p / self.b();
-        // normalwash w/U = dh/dx + s_bar h at the control points (METHOD.md)
-        let w = faer::Mat::from_fn(np, nm, |i, j| {
-            C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
-        });
-        let x = self.solve(sb, rows, &w)?;
+        let x = self.solve(sb, rows, &self.normalwash(sb))?;
         // Q = H_load^T diag(A) dCp, dCp = 2 P/U
         let mut q = DMatrix::zeros(nm, nm);
         for k in 0..np {

@@ -86,12 +86,8 @@ fn dcp_axis(eng: &GafEngine, k: f64, pmax: f64) -> DMatrix<C64> {
             .unsteady_matrix(sb, splane::influence::Factor::Table(&t))
             .unwrap()
     };
-    let m = &eng.modes;
-    let (np, nm) = (m.h_ctrl.nrows(), m.h_ctrl.ncols());
-    let w = faer::Mat::from_fn(np, nm, |i, j| {
-        C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
-    });
-    let x = splane::influence::solve_complex(c, &w).unwrap();
+    let (np, nm) = (eng.modes.h_ctrl.nrows(), eng.modes.h_ctrl.ncols());
+    let x = splane::influence::solve_complex(c, &eng.normalwash(sb)).unwrap();
     DMatrix::from_fn(np, nm, |i, j| x[(i, j)] * 2.0)
 }
 

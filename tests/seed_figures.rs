@@ -7,7 +7,6 @@
 //! Conventions (src/gaf.rs, src/steady.rs): dCp = 2 P / U is the load per unit dynamic pressure,
 //! positive along the panel normal; w/U = dh/dx + (p/b) h at the control points; the sectional
 //! lift of a strip is c_l c / c_ref = (sum over the strip of dCp A) / (strip width c_ref).
-use faer::Mat;
 use splane::gaf::GafEngine;
 use splane::geometry::{Case, Mesh};
 use splane::influence::{solve_complex, Factor};
@@ -49,10 +48,7 @@ fn dcp_mode(eng: &GafEngine, p: C64, j: usize) -> Vec<C64> {
     let sb = p / b;
     // an isolated point: direct kernel evaluation (a table pays off only along a ray)
     let c = eng.aic.unsteady_matrix(sb, Factor::Direct).unwrap();
-    let m = &eng.modes;
-    let w = Mat::from_fn(m.h_ctrl.nrows(), 1, |i, _| {
-        C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
-    });
+    let w = eng.normalwash(sb).subcols(j, 1).to_owned();
     let x = solve_complex(c, &w).unwrap();
     (0..x.nrows()).map(|i| x[(i, 0)] * 2.0).collect()
 }

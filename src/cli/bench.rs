@@ -9,7 +9,6 @@ use splane::influence::krylov::{gmres_rows, SteadyPreconditioner, GMRES_MAX_ITER
 use splane::influence::{
     solve_complex_rows, solve_complex_rows_f64, solve_real_rows_f64, Factor, SteadyAic,
 };
-use splane::C64;
 
 #[derive(clap::Args, Default, Debug)]
 pub struct Args {
@@ -141,11 +140,7 @@ pub fn run(args: &Args) -> Result<()> {
         let rows = eng.aic.unsteady_rows(sb, Factor::Table(&tab))?;
         let t_uasm = t.elapsed().as_secs_f64();
         let np = mesh.panels.len();
-        // the normalwash of the modes at p (as `GafEngine` forms it)
-        let md = &eng.modes;
-        let wc = faer::Mat::from_fn(np, md.h_ctrl.ncols(), |i, j| {
-            C64::new(md.dhdx_ctrl[(i, j)], 0.0) + sb * md.h_ctrl[(i, j)]
-        });
+        let wc = eng.normalwash(sb);
         let t = Instant::now();
         let _ = solve_complex_rows_f64(&rows, np, &wc)?;
         let t_lu64 = t.elapsed().as_secs_f64();

@@ -603,14 +603,6 @@ mod tests {
         engine_from(&v.to_string(), file)
     }
 
-    /// The normalwash of the engine's modes at s_bar, as `GafEngine` forms it.
-    fn normalwash(eng: &GafEngine, sb: C64) -> Mat<C64> {
-        let m = &eng.modes;
-        Mat::from_fn(m.h_ctrl.nrows(), m.h_ctrl.ncols(), |i, j| {
-            C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
-        })
-    }
-
     fn rel_diff(a: &Mat<C64>, b: &Mat<C64>) -> f64 {
         let (mut d, mut s) = (0.0f64, 0.0f64);
         for j in 0..a.ncols() {
@@ -664,7 +656,7 @@ mod tests {
             let n = eng.aic.n;
             let sb = p / eng.b();
             let rows = eng.aic.unsteady_rows(sb, Factor::Direct).unwrap();
-            let w = normalwash(&eng, sb);
+            let w = eng.normalwash(sb);
             let pre = SteadyPreconditioner::new(&eng.aic).unwrap();
             let (x, its) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();
             let lu = solve_complex_rows(&rows, n, &w).unwrap();
@@ -681,7 +673,7 @@ mod tests {
         let n = eng.aic.n;
         let sb = C64::new(0.0, 0.8) / eng.b();
         let rows = eng.aic.unsteady_rows(sb, Factor::Direct).unwrap();
-        let mut w = normalwash(&eng, sb);
+        let mut w = eng.normalwash(sb);
         w.col_mut(1).fill(C64::new(0.0, 0.0));
         let pre = SteadyPreconditioner::new(&eng.aic).unwrap();
         let (x, _) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();

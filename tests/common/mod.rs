@@ -67,11 +67,7 @@ pub fn dcp_all(eng: &GafEngine, p: C64, pmax: Option<f64>) -> Mat<C64> {
         }
         None => eng.aic.unsteady_matrix(sb, Factor::Direct).unwrap(),
     };
-    let m = &eng.modes;
-    let w = Mat::from_fn(m.h_ctrl.nrows(), m.h_ctrl.ncols(), |i, j| {
-        C64::new(m.dhdx_ctrl[(i, j)], 0.0) + sb * m.h_ctrl[(i, j)]
-    });
-    let x = solve_complex(c, &w).unwrap();
+    let x = solve_complex(c, &eng.normalwash(sb)).unwrap();
     Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] * 2.0)
 }
 

@@ -587,6 +587,7 @@ mod tests {
     use super::*;
     use crate::gaf::GafEngine;
     use crate::geometry::Case;
+    use crate::influence::solve::tests::rel;
     use crate::influence::{solve_complex_rows, Factor};
 
     fn engine_from(text: &str, name: &str) -> GafEngine {
@@ -601,17 +602,6 @@ mod tests {
             v["flow"]["mach"] = m.into();
         }
         engine_from(&v.to_string(), file)
-    }
-
-    fn rel_diff(a: &Mat<C64>, b: &Mat<C64>) -> f64 {
-        let (mut d, mut s) = (0.0f64, 0.0f64);
-        for j in 0..a.ncols() {
-            for i in 0..a.nrows() {
-                d = d.max((a[(i, j)] - b[(i, j)]).norm());
-                s = s.max(b[(i, j)].norm());
-            }
-        }
-        d / s
     }
 
     /// The tiled, vectorized block product against the plain sum, on sizes that are not
@@ -660,7 +650,7 @@ mod tests {
             let pre = SteadyPreconditioner::new(&eng.aic).unwrap();
             let (x, its) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();
             let lu = solve_complex_rows(&rows, n, &w).unwrap();
-            let d = rel_diff(&x, &lu);
+            let d = rel(&x, &lu);
             assert!(d < 1e-10 && its <= 40, "{file}: {its} iterations, {d:.2e}");
         }
     }
@@ -678,7 +668,7 @@ mod tests {
         let pre = SteadyPreconditioner::new(&eng.aic).unwrap();
         let (x, _) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();
         assert!(x.col(1).iter().all(|z| *z == C64::new(0.0, 0.0)));
-        assert!(rel_diff(&x, &solve_complex_rows(&rows, n, &w).unwrap()) < 1e-10);
+        assert!(rel(&x, &solve_complex_rows(&rows, n, &w).unwrap()) < 1e-10);
         assert!(gmres_rows(&rows, n, &w, &pre, sb, 2).is_none());
         let other = SteadyPreconditioner::new(&engine("swept_wing.json", None).aic).unwrap();
         assert!(gmres_rows(&rows, n, &w, &other, sb, GMRES_MAX_ITER).is_none());

@@ -376,4 +376,4 @@ pub fn solve_real_f64(c: Mat<f64>, w: &Mat<f64>) -> Result<Mat<f64>> {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

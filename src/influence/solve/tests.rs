@@ -26,8 +26,8 @@ fn maxabs(a: &Mat<C64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// max |a - b| / max |b|
-fn rel(a: &Mat<C64>, b: &Mat<C64>) -> f64 {
+/// max |a - b| / max |b| (also krylov's tests)
+pub(crate) fn rel(a: &Mat<C64>, b: &Mat<C64>) -> f64 {
     let mut e = 0.0f64;
     let mut s = 0.0f64;
     for j in 0..b.ncols() {

@@ -425,22 +425,27 @@ impl SteadyAic {
                 }
                 vals.resize(xs.len(), KbarValue::default());
                 factor.at_strip(a, xi, &xs, &mut vals, &mut tmp);
-                // index of pair (ii, jj) in vals
-                let at = |ii: usize, jj: usize| {
-                    if toeplitz {
-                        ii + nb - 1 - jj
-                    } else {
-                        ii * nb + jj
-                    }
-                };
                 for (ii, i) in ra.clone().enumerate() {
                     let row = &mut chunk[ii * n..(ii + 1) * n];
                     let (c0, cp0) = (&g.c0[i * n..(i + 1) * n], &g.cp0[i * n..(i + 1) * n]);
-                    for (jj, j) in rb.clone().enumerate() {
-                        let t =
-                            pair_term(vals[at(ii, jj)], xi, dy, dz, self.normal[i], c0[j], cp0[j]);
-                        row[j] += t * g.sign;
-                    }
+                    // n . xi_hat of Eq. 4 is the same for the whole row block; pair (ii, jj)
+                    // is vals[ii + nb - 1 - jj] (Toeplitz) or vals[ii nb + jj]
+                    let nx = normal_dot_xi_hat(xi, dy, dz, self.normal[i]);
+                    let (kb, reversed) = if toeplitz {
+                        (&vals[ii..ii + nb], true)
+                    } else {
+                        (&vals[ii * nb..(ii + 1) * nb], false)
+                    };
+                    let (c0, cp0) = (&c0[rb.clone()], &cp0[rb.clone()]);
+                    let terms = RowTerms {
+                        kb,
+                        reversed,
+                        c0,
+                        cp0,
+                        sign: g.sign,
+                        nx,
+                    };
+                    terms.add_to(&mut row[rb.clone()]);
                 }
             }
         }
@@ -509,6 +514,53 @@ impl SteadyAic {
     }
 }
 
+/// One receiver's pairs with a source strip that shares xi (seed Eq. 5):
+/// row_j += sign (Kbar_j C_0,j + (n . xi_hat) dKbar_j/dxi C_p0,j), Kbar_j = kb[j] or, reversed,
+/// kb[len - 1 - j].
+struct RowTerms<'a> {
+    kb: &'a [KbarValue],
+    reversed: bool,
+    c0: &'a [f64],
+    cp0: &'a [f64],
+    sign: f64,
+    nx: f64,
+}
+
+impl RowTerms<'_> {
+    /// Add the terms to `row` (compiled for AVX2 + FMA when the processor has them).
+    fn add_to(&self, row: &mut [C64]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the processor has the features the function is compiled for
+                return unsafe { self.add_to_avx2(row) };
+            }
+        }
+        self.add_to_body(row)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn add_to_avx2(&self, row: &mut [C64]) {
+        self.add_to_body(row)
+    }
+
+    #[inline(always)]
+    fn add_to_body(&self, row: &mut [C64]) {
+        let (s, d) = (self.sign, self.sign * self.nx);
+        let pairs = row.iter_mut().zip(self.c0).zip(self.cp0);
+        if self.reversed {
+            for (((r, &c), &cp), kb) in pairs.zip(self.kb.iter().rev()) {
+                *r += kb.k * (c * s) + kb.dk_dxi * (d * cp);
+            }
+        } else {
+            for (((r, &c), &cp), kb) in pairs.zip(self.kb) {
+                *r += kb.k * (c * s) + kb.dk_dxi * (d * cp);
+            }
+        }
+    }
+}
+
 /// X = x - x0, xi = |(dy, dz)| and (dy, dz) from load point `l` to control point `xc`.
 #[inline]
 fn separation(xc: [f64; 3], l: [f64; 3]) -> (f64, f64, f64, f64) {
@@ -522,12 +574,17 @@ fn separation(xc: [f64; 3], l: [f64; 3]) -> (f64, f64, f64, f64) {
 /// (n . xi_hat) dKbar_p/dxi (seed Eq. 4), receiver normal `ni`.
 #[inline]
 fn pair_term(kb: KbarValue, xi: f64, dy: f64, dz: f64, ni: [f64; 3], c0: f64, cp0: f64) -> C64 {
-    let d = if xi > 1e-12 {
-        kb.dk_dxi * ((ni[1] * dy + ni[2] * dz) / xi)
+    kb.k * c0 + kb.dk_dxi * (normal_dot_xi_hat(xi, dy, dz, ni) * cp0)
+}
+
+/// n . xi_hat = (n_y dy + n_z dz) / xi of seed Eq. 4 (0 on the axis xi = 0, where C_p0 = 0).
+#[inline]
+fn normal_dot_xi_hat(xi: f64, dy: f64, dz: f64, ni: [f64; 3]) -> f64 {
+    if xi > 1e-12 {
+        (ni[1] * dy + ni[2] * dz) / xi
     } else {
-        C64::new(0.0, 0.0)
-    };
-    kb.k * c0 + d * cp0
+        0.0
+    }
 }
 
 /// Steady C_0, C_p0 of one group of source strips at every receiver (row-major).

@@ -36,3 +36,45 @@ fn gaf_reports_the_iterative_solver() {
     assert_eq!(file.points.len(), 3);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `splane bench` on a small tapered wing (the general strip path) prints one row of timings
+/// and ratios, all finite and non-negative; `--repeat 0` and a taper outside (0, 1] are refused
+/// with exit code 2. (A smoke test: no time is asserted.)
+#[test]
+fn bench_prints_a_row_and_refuses_bad_options() {
+    let bench = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_splane"))
+            .arg("bench")
+            .args(args)
+            .output()
+            .expect("run splane")
+    };
+    let run = bench(&["--n", "60", "--taper", "0.5", "--repeat", "2"]);
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(stdout.contains("median of 2"), "{stdout}");
+    let row = stdout
+        .lines()
+        .find(|l| {
+            l.split('|')
+                .next()
+                .is_some_and(|c| c.trim().parse::<usize>().is_ok())
+        })
+        .unwrap_or_else(|| panic!("no row of timings in {stdout}"));
+    let numbers: Vec<f64> = row
+        .split(['|', ' '])
+        .filter_map(|w| w.parse::<f64>().ok())
+        .collect();
+    // N, 3 steady, table, C0 LU, 4 unsteady solves, its, Q point, 2 ratios
+    assert_eq!(numbers.len(), 14, "{row}");
+    assert!(numbers.iter().all(|v| v.is_finite() && *v >= 0.0), "{row}");
+    for bad in [&["--repeat", "0"][..], &["--taper", "1.5"][..]] {
+        let run = bench(&[&["--n", "60"][..], bad].concat());
+        assert_eq!(run.status.code(), Some(2), "{bad:?}");
+        assert!(!String::from_utf8_lossy(&run.stderr).is_empty(), "{bad:?}");
+    }
+}

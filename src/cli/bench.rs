@@ -29,6 +29,29 @@ pub struct Args {
     /// and bending-torsion x y^k; the iterative solve's cost grows with it
     #[arg(long, default_value_t = 2)]
     pub modes: usize,
+    /// Runs of each per-point timing (assembly, solves, Q point); the median is printed. The
+    /// table and C_0's LU, built once per ray and Mach number, are timed once
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+}
+
+/// Median wall time of `k` runs of `f` (k >= 1) and the last run's result.
+fn median_time<T>(k: usize, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)> {
+    let mut times = Vec::with_capacity(k);
+    let mut last = None;
+    for _ in 0..k.max(1) {
+        let t = Instant::now();
+        last = Some(f()?);
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    let m = times.len() / 2;
+    let median = if times.len() % 2 == 1 {
+        times[m]
+    } else {
+        0.5 * (times[m - 1] + times[m])
+    };
+    Ok((median, last.expect("at least one run")))
 }
 
 /// A full-span wing of span 4, root chord 1 and the given taper (1: rectangular, AR 4), with
@@ -90,12 +113,16 @@ pub fn run(args: &Args) -> Result<()> {
     if args.modes == 0 {
         return Err(input("--modes: give at least 1"));
     }
+    if args.repeat == 0 {
+        return Err(input("--repeat: give at least 1 run per timing"));
+    }
     println!(
-        "splane bench: M = {}, taper {}, p = {p}, {} modes, {} threads (times in s)",
+        "splane bench: M = {}, taper {}, p = {p}, {} modes, {} threads (times in s, median of {})",
         args.mach,
         args.taper,
         args.modes,
-        rayon::current_num_threads()
+        rayon::current_num_threads(),
+        args.repeat
     );
     println!(
         "{:>6} | {:>7} {:>7} {:>7} | {:>7} {:>7} | {:>7} {:>7} {:>7} {:>7} {:>4} | {:>7} | {:>6} {:>6}",
@@ -117,16 +144,11 @@ pub fn run(args: &Args) -> Result<()> {
     for n in ns {
         let case = bench_case(n, args.mach, args.taper, args.modes);
         let mesh = Mesh::build(&case)?;
-        let t = Instant::now();
-        let aic = SteadyAic::assemble(&mesh, case.flow.mach);
-        let t_asm = t.elapsed().as_secs_f64();
+        let k = args.repeat;
+        let (t_asm, aic) = median_time(k, || Ok(SteadyAic::assemble(&mesh, case.flow.mach)))?;
         let w = splane::steady::alpha_normalwash(&mesh);
-        let t = Instant::now();
-        let _ = solve_real_rows_f64(&aic.steady_rows(), aic.n, &w)?;
-        let t_sol64 = t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let _ = splane::steady::dcp_for_normalwash(&aic, &w)?;
-        let t_sol = t.elapsed().as_secs_f64();
+        let (t_sol64, _) = median_time(k, || solve_real_rows_f64(&aic.steady_rows(), aic.n, &w))?;
+        let (t_sol, _) = median_time(k, || splane::steady::dcp_for_normalwash(&aic, &w))?;
         drop(aic);
         let eng = GafEngine::from_case(&case)?;
         let t = Instant::now();
@@ -136,30 +158,22 @@ pub fn run(args: &Args) -> Result<()> {
         let pre = SteadyPreconditioner::new(&eng.aic);
         let t_pre = t.elapsed().as_secs_f64();
         let sb = p / case.flow.ref_length;
-        let t = Instant::now();
-        let rows = eng.aic.unsteady_rows(sb, Factor::Table(&tab))?;
-        let t_uasm = t.elapsed().as_secs_f64();
+        let (t_uasm, rows) = median_time(k, || eng.aic.unsteady_rows(sb, Factor::Table(&tab)))?;
         let np = mesh.panels.len();
         let wc = eng.normalwash(sb);
-        let t = Instant::now();
-        let _ = solve_complex_rows_f64(&rows, np, &wc)?;
-        let t_lu64 = t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let _ = solve_complex_rows(&rows, np, &wc)?;
-        let t_lu = t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let its = pre
-            .as_ref()
-            .and_then(|pre| gmres_rows(&rows, np, &wc, pre, sb, GMRES_MAX_ITER))
-            .map(|(_, its)| its);
-        let t_gm = t.elapsed().as_secs_f64();
+        let (t_lu64, _) = median_time(k, || solve_complex_rows_f64(&rows, np, &wc))?;
+        let (t_lu, _) = median_time(k, || solve_complex_rows(&rows, np, &wc))?;
+        let (t_gm, its) = median_time(k, || {
+            Ok(pre
+                .as_ref()
+                .and_then(|pre| gmres_rows(&rows, np, &wc, pre, sb, GMRES_MAX_ITER))
+                .map(|(_, its)| its))
+        })?;
         drop(rows);
         drop(pre);
         // the engine's own choice of solver (and its preconditioner, built here once)
         let _ = eng.preconditioner();
-        let t = Instant::now();
-        let _ = eng.q_table(p, p.norm())?;
-        let t_q = t.elapsed().as_secs_f64();
+        let (t_q, _) = median_time(k, || eng.q_table(p, p.norm()))?;
         let its = its.map_or("-".to_string(), |k| k.to_string());
         println!(
             "{:>6} | {:>7.4} {:>7.4} {:>7.4} | {:>7.4} {:>7.4} | {:>7.4} {:>7.4} {:>7.4} {:>7.4} {:>4} | {:>7.4} | {:>6.3} {:>6.3}",
@@ -195,7 +209,9 @@ pub fn run(args: &Args) -> Result<()> {
         "iterations; Q point: one Q(p) with table and preconditioner in place, as GafEngine",
         "solves it (GMRES where its budget allows, else the mixed LU). Q/st: Q point over one",
         "steady solve (st.asm + st.sol); Q/stLU: the same with the LU ((C(s)asm + LU) / (st.asm",
-        "+ st.sol)). The seed's claim: 'only marginally more expensive'.",
+        "+ st.sol)). The seed's claim: 'only marginally more expensive'. Per-point times are",
+        "medians of --repeat runs (the first run of each also pays one-off costs: fresh pages,",
+        "thread start); table and C0 LU are built once.",
     ];
     for l in legend {
         println!("{l}");

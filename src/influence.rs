@@ -527,14 +527,13 @@ struct RowTerms<'a> {
 }
 
 impl RowTerms<'_> {
-    /// Add the terms to `row` (compiled for AVX2 + FMA when the processor has them).
+    /// Add the terms to `row` (compiled for AVX2 + FMA when the processor has them:
+    /// `crate::simd`).
     fn add_to(&self, row: &mut [C64]) {
         #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-                // SAFETY: the processor has the features the function is compiled for
-                return unsafe { self.add_to_avx2(row) };
-            }
+        if crate::simd::avx2_fma() {
+            // SAFETY: the processor has the features the function is compiled for
+            return unsafe { self.add_to_avx2(row) };
         }
         self.add_to_body(row)
     }
@@ -549,7 +548,19 @@ impl RowTerms<'_> {
     fn add_to_body(&self, row: &mut [C64]) {
         let (s, d) = (self.sign, self.sign * self.nx);
         let pairs = row.iter_mut().zip(self.c0).zip(self.cp0);
-        if self.reversed {
+        if d == 0.0 {
+            // on the axis (xi = 0): Kbar C_0 only, as `pair_term`
+            let kb = |j: usize| {
+                self.kb[if self.reversed {
+                    self.kb.len() - 1 - j
+                } else {
+                    j
+                }]
+            };
+            for (j, ((r, &c), _)) in pairs.enumerate() {
+                *r += kb(j).k * (c * s);
+            }
+        } else if self.reversed {
             for (((r, &c), &cp), kb) in pairs.zip(self.kb.iter().rev()) {
                 *r += kb.k * (c * s) + kb.dk_dxi * (d * cp);
             }
@@ -574,10 +585,14 @@ fn separation(xc: [f64; 3], l: [f64; 3]) -> (f64, f64, f64, f64) {
 /// (n . xi_hat) dKbar_p/dxi (seed Eq. 4), receiver normal `ni`.
 #[inline]
 fn pair_term(kb: KbarValue, xi: f64, dy: f64, dz: f64, ni: [f64; 3], c0: f64, cp0: f64) -> C64 {
-    kb.k * c0 + kb.dk_dxi * (normal_dot_xi_hat(xi, dy, dz, ni) * cp0)
+    match normal_dot_xi_hat(xi, dy, dz, ni) {
+        0.0 => kb.k * c0,
+        d => kb.k * c0 + kb.dk_dxi * (d * cp0),
+    }
 }
 
-/// n . xi_hat = (n_y dy + n_z dz) / xi of seed Eq. 4 (0 on the axis xi = 0, where C_p0 = 0).
+/// n . xi_hat = (n_y dy + n_z dz) / xi of seed Eq. 4, taken as 0 on the axis xi = 0 (where
+/// xi_hat is undefined; the D C_p0 term is then left out).
 #[inline]
 fn normal_dot_xi_hat(xi: f64, dy: f64, dz: f64, ni: [f64; 3]) -> f64 {
     if xi > 1e-12 {

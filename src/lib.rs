@@ -20,6 +20,7 @@ pub mod modes;
 pub mod nastran;
 pub mod plot;
 pub mod rfa;
+pub mod simd;
 pub mod statespace;
 pub mod steady;
 

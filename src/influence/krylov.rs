@@ -354,11 +354,11 @@ type Sums = [([f64; LANES], [f64; LANES]); GROUP];
 fn dots(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::is_x86_feature_detected!("avx512f") {
+        if crate::simd::avx512() {
             // SAFETY: the processor has the features the function is compiled for
             return unsafe { dots_avx512(a, u, v) };
         }
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        if crate::simd::avx2_fma() {
             // SAFETY: as above
             return unsafe { dots_avx2(a, u, v) };
         }

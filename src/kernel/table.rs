@@ -63,7 +63,7 @@
 //! set, summing the tables' combined columns with the fan weights first (one 6-point sum per
 //! pair for the whole fan). When the main grid serves every pair of the strip pair (most of
 //! them: all but those near the origin) it combines the whole column range and runs one pass
-//! (`fan_one_grid`, `column_sums_at`: the Lagrange weights of four pairs side by side, each
+//! (`TableFan::one_grid`, `GridColumns::interpolate`: the Lagrange weights of four pairs side by side, each
 //! pair's sum as six 4-wide multiply-adds over the four reals of a column, AVX2 + FMA chosen at
 //! run time). The whole unsteady assembly, single thread, N = 1000 bench wing of taper 0.4
 //! (strips of unequal chordwise steps: every pair interpolated): 71-93 ms before, 47-48 ms
@@ -390,13 +390,10 @@ fn switch(sx: f64, sy: f64, r2: f64) -> (f64, f64) {
 /// downstream axis, 0 upstream) so that Psi is smooth off the axis.
 #[inline]
 fn psi(unit: C64, sx: f64, sy: f64) -> (C64, C64) {
-    if sx <= 0.0 || sy <= 0.0 {
-        return (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
-    }
     psi_ln(unit, sx, sy, sy.ln())
 }
 
-/// `psi` with ln(sy) given (the pairs of two strips share it).
+/// `psi` with ln(sy) given (the pairs of two strips share it; unused where Psi is 0).
 #[inline]
 fn psi_ln(unit: C64, sx: f64, sy: f64, l: f64) -> (C64, C64) {
     if sx <= 0.0 || sy <= 0.0 {
@@ -688,7 +685,8 @@ impl KbarTable {
             return false;
         }
         let sy = a * xi;
-        if Self::fan_one_grid(tables, weights, a, sy, xs, out) {
+        let fan = TableFan { tables, weights };
+        if fan.one_grid(a, sy, xs, out) {
             return true;
         }
         let nlev = (first.finer.len() + 1).min(FINER_LEVELS + 1);
@@ -755,19 +753,10 @@ impl KbarTable {
                     column_sums(&sum, &pairs, out);
                     let ln_sy = sy.ln();
                     for ((o, &x), &(l, _, _)) in out.iter_mut().zip(xs).zip(pairs.iter()) {
-                        if l == LOG_POLAR {
-                            continue;
+                        if l != LOG_POLAR {
+                            let band = grids[l as usize].1;
+                            *o = fan.finish_pair((a, x, sy, ln_sy), band, *o);
                         }
-                        let (mut f, mut fy) = (o.k, o.dk_dxi);
-                        if grids[l as usize].1 {
-                            let sx = a * x;
-                            for (tb, &w) in tables.iter().zip(weights) {
-                                let (l, dl) = psi_ln(tb.ut, sx, sy, ln_sy);
-                                f += l * w;
-                                fy += dl * w;
-                            }
-                        }
-                        *o = first.finish(f, fy * a);
                     }
                 })
             });
@@ -786,67 +775,6 @@ impl KbarTable {
                 *o = KbarValue { k, dk_dxi: dk };
             }
         });
-        true
-    }
-
-    /// `at_strip_fan` when the main grid serves every pair (|s| sqrt(X^2 + xi^2) >= rho0 for all
-    /// X in xs: most strip pairs, those not near the origin): the weighted Hermite columns over
-    /// the pairs' whole range, then one pass of 6-point sums (`column_sums_at`). False (nothing
-    /// written) otherwise.
-    fn fan_one_grid(
-        tables: &[&KbarTable],
-        weights: &[f64],
-        a: f64,
-        sy: f64,
-        xs: &[f64],
-        out: &mut [KbarValue],
-    ) -> bool {
-        let first = tables[0];
-        let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
-        for &x in xs {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-        }
-        let (sx0, sx1) = (a * x0, a * x1);
-        let nearest = if sx0 <= 0.0 && sx1 >= 0.0 {
-            0.0
-        } else {
-            sx0.abs().min(sx1.abs())
-        };
-        if first.level_of(nearest * nearest + sy * sy) != Some(0) {
-            return false;
-        }
-        let (g, band) = first.level_grid(0, sy);
-        // Grid::start is monotone in sx: every pair's stencil lies in lo..hi
-        let lo = Grid::start((sx0 - g.x0) / g.hx, g.nx);
-        let hi = Grid::start((sx1 - g.x0) / g.hx, g.nx) + NL;
-        NEEDED.with(|nd| {
-            FAN_SUM.with(|sm| {
-                let (mut need, mut sum) = (nd.borrow_mut(), sm.borrow_mut());
-                need.clear();
-                need.resize(hi - lo, true);
-                sum.clear();
-                sum.resize(hi - lo, [C64::new(0.0, 0.0); 2]);
-                for (t, &w) in tables.iter().zip(weights) {
-                    t.level_grid(0, sy)
-                        .0
-                        .combine_needed(sy, lo, &need, w, &mut sum);
-                }
-                column_sums_at(&sum, lo, g, a, xs, out);
-            })
-        });
-        let ln_sy = sy.ln();
-        for (o, &x) in out.iter_mut().zip(xs) {
-            let (mut f, mut fy) = (o.k, o.dk_dxi);
-            if band {
-                for (tb, &w) in tables.iter().zip(weights) {
-                    let (l, dl) = psi_ln(tb.ut, a * x, sy, ln_sy);
-                    f += l * w;
-                    fy += dl * w;
-                }
-            }
-            *o = first.finish(f, fy * a);
-        }
         true
     }
 
@@ -986,72 +914,143 @@ fn floor_i(g: f64) -> isize {
     }
 }
 
-/// `fan_one_grid`'s interpolation in sx: for each X of `xs`, (f, df/dsy) = sum_k
-/// lagrange6(u)_k cols[i0 + k - lo] with i0, u the stencil start and offset of sx = a X in grid
-/// `g` (as `Grid::start`), into `out` (k, dk_dxi); compiled for AVX2 + FMA when the processor
-/// has them.
-fn column_sums_at(
-    cols: &[[C64; 2]],
+/// A fan of subsonic tables on one node set with its weights (`KbarTable::at_strip_fan`,
+/// after its checks).
+struct TableFan<'a> {
+    tables: &'a [&'a KbarTable],
+    weights: &'a [f64],
+}
+
+impl TableFan<'_> {
+    /// `at_strip_fan` when the main grid serves every pair (|s| sqrt(X^2 + xi^2) >= rho0 for all
+    /// X in xs: most strip pairs, those not near the origin): the weighted Hermite columns over
+    /// the pairs' whole range, then one pass of 6-point sums (`GridColumns::interpolate`). False (nothing
+    /// written) otherwise.
+    fn one_grid(&self, a: f64, sy: f64, xs: &[f64], out: &mut [KbarValue]) -> bool {
+        let first = self.tables[0];
+        let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &x in xs {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+        }
+        let (sx0, sx1) = (a * x0, a * x1);
+        let nearest = if sx0 <= 0.0 && sx1 >= 0.0 {
+            0.0
+        } else {
+            sx0.abs().min(sx1.abs())
+        };
+        if first.level_of(nearest * nearest + sy * sy) != Some(0) {
+            return false;
+        }
+        let (g, band) = first.level_grid(0, sy);
+        // Grid::start is monotone in sx: every pair's stencil lies in lo..hi
+        let lo = Grid::start((sx0 - g.x0) / g.hx, g.nx);
+        let hi = Grid::start((sx1 - g.x0) / g.hx, g.nx) + NL;
+        NEEDED.with(|nd| {
+            FAN_SUM.with(|sm| {
+                let (mut need, mut sum) = (nd.borrow_mut(), sm.borrow_mut());
+                need.clear();
+                need.resize(hi - lo, true);
+                sum.clear();
+                sum.resize(hi - lo, [C64::new(0.0, 0.0); 2]);
+                for (t, &w) in self.tables.iter().zip(self.weights) {
+                    t.level_grid(0, sy)
+                        .0
+                        .combine_needed(sy, lo, &need, w, &mut sum);
+                }
+                let sums = GridColumns {
+                    cols: &sum,
+                    lo,
+                    g,
+                    a,
+                };
+                sums.interpolate(xs, out);
+            })
+        });
+        let ln_sy = sy.ln();
+        for (o, &x) in out.iter_mut().zip(xs) {
+            *o = self.finish_pair((a, x, sy, ln_sy), band, *o);
+        }
+        true
+    }
+
+    /// The last step of `at_strip_fan` for one pair: v = (F, dF/dsy) of the fan's summed
+    /// columns; in a band the axis terms Psi of the tables (each on its own ray) added back with
+    /// the fan weights; then dKbar/dxi = a dF/dsy and the stored ray's conjugation (`finish`).
+    /// `at` = (a, X, sy, ln sy).
+    #[inline]
+    fn finish_pair(&self, at: (f64, f64, f64, f64), band: bool, v: KbarValue) -> KbarValue {
+        let (a, x, sy, ln_sy) = at;
+        let (mut f, mut fy) = (v.k, v.dk_dxi);
+        if band {
+            for (tb, &w) in self.tables.iter().zip(self.weights) {
+                let (l, dl) = psi_ln(tb.ut, a * x, sy, ln_sy);
+                f += l * w;
+                fy += dl * w;
+            }
+        }
+        self.tables[0].finish(f, fy * a)
+    }
+}
+
+/// One grid's weighted Hermite columns (`cols[c]` is column lo + c of grid g) for s_bar of
+/// modulus a: `TableFan::one_grid`'s interpolation in sx.
+struct GridColumns<'a> {
+    cols: &'a [[C64; 2]],
     lo: usize,
-    g: &Grid,
+    g: &'a Grid,
     a: f64,
-    xs: &[f64],
-    out: &mut [KbarValue],
-) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+}
+
+impl GridColumns<'_> {
+    /// For each X of `xs`, (f, df/dsy) = sum_k lagrange6(u)_k cols[i0 + k - lo] with i0, u the
+    /// stencil start and offset of sx = a X (as `Grid::start`), into `out` (k, dk_dxi);
+    /// compiled for AVX2 + FMA when the processor has them (`crate::simd`).
+    fn interpolate(&self, xs: &[f64], out: &mut [KbarValue]) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::avx2_fma() {
             // SAFETY: the processor has the features the function is compiled for
-            return unsafe { column_sums_at_avx2(cols, lo, g, a, xs, out) };
+            return unsafe { self.interpolate_avx2(xs, out) };
         }
+        self.interpolate_body(xs, out, |a, b, c| a * b + c)
     }
-    column_sums_at_body(cols, lo, g, a, xs, out, |a, b, c| a * b + c)
-}
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn column_sums_at_avx2(
-    cols: &[[C64; 2]],
-    lo: usize,
-    g: &Grid,
-    a: f64,
-    xs: &[f64],
-    out: &mut [KbarValue],
-) {
-    column_sums_at_body(cols, lo, g, a, xs, out, f64::mul_add)
-}
-
-#[inline(always)]
-fn column_sums_at_body(
-    cols: &[[C64; 2]],
-    lo: usize,
-    g: &Grid,
-    a: f64,
-    xs: &[f64],
-    out: &mut [KbarValue],
-    fma: impl Fn(f64, f64, f64) -> f64,
-) {
-    // four pairs at a time: their Lagrange weights side by side (lagrange6x4), then each
-    // pair's sums
-    let (mut xq, mut oq) = (xs.chunks_exact(4), out.chunks_exact_mut(4));
-    for (x4, o4) in (&mut xq).zip(&mut oq) {
-        let mut u = [0.0; 4];
-        let mut i0 = [0usize; 4];
-        for q in 0..4 {
-            let t = (a * x4[q] - g.x0) / g.hx;
-            i0[q] = Grid::start(t, g.nx);
-            u[q] = t - i0[q] as f64;
-        }
-        let w = lagrange6x4(u);
-        for q in 0..4 {
-            let c = &cols[i0[q] - lo..i0[q] - lo + NL];
-            o4[q] = sum6_weights(c, std::array::from_fn(|k| w[k][q]), &fma);
-        }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn interpolate_avx2(&self, xs: &[f64], out: &mut [KbarValue]) {
+        self.interpolate_body(xs, out, f64::mul_add)
     }
-    for (o, &x) in oq.into_remainder().iter_mut().zip(xq.remainder()) {
-        let t = (a * x - g.x0) / g.hx;
-        let i0 = Grid::start(t, g.nx);
-        *o = sum6(&cols[i0 - lo..i0 - lo + NL], t - i0 as f64, &fma);
+
+    #[inline(always)]
+    fn interpolate_body(
+        &self,
+        xs: &[f64],
+        out: &mut [KbarValue],
+        fma: impl Fn(f64, f64, f64) -> f64,
+    ) {
+        let (cols, lo, g, a) = (self.cols, self.lo, self.g, self.a);
+        // four pairs at a time: their Lagrange weights side by side (lagrange6x4), then each
+        // pair's sums
+        let (mut xq, mut oq) = (xs.chunks_exact(4), out.chunks_exact_mut(4));
+        for (x4, o4) in (&mut xq).zip(&mut oq) {
+            let mut u = [0.0; 4];
+            let mut i0 = [0usize; 4];
+            for q in 0..4 {
+                let t = (a * x4[q] - g.x0) / g.hx;
+                i0[q] = Grid::start(t, g.nx);
+                u[q] = t - i0[q] as f64;
+            }
+            let w = lagrange6x4(u);
+            for q in 0..4 {
+                let c = &cols[i0[q] - lo..i0[q] - lo + NL];
+                o4[q] = sum6_weights(c, std::array::from_fn(|k| w[k][q]), &fma);
+            }
+        }
+        for (o, &x) in oq.into_remainder().iter_mut().zip(xq.remainder()) {
+            let t = (a * x - g.x0) / g.hx;
+            let i0 = Grid::start(t, g.nx);
+            *o = sum6(&cols[i0 - lo..i0 - lo + NL], t - i0 as f64, &fma);
+        }
     }
 }
 
@@ -1099,14 +1098,12 @@ fn sum6_weights(c: &[[C64; 2]], w: [f64; NL], fma: &impl Fn(f64, f64, f64) -> f6
 /// `at_strip_fan`'s interpolation in sx: for each pair (level, first column c, offset u) not
 /// marked LOG_POLAR, (f, df/dsy) = sum_k lagrange6(u)_k cols[c + k] into `out` (k, dk_dxi).
 /// Each column holds the four reals of (f, df/dsy), so a pair is six 4-wide multiply-adds;
-/// compiled for AVX2 + FMA or AVX-512 when the processor has them (same sums, fused).
+/// compiled for AVX2 + FMA when the processor has them (`crate::simd`; same sums, fused).
 fn column_sums(cols: &[[C64; 2]], pairs: &[(u8, u32, f64)], out: &mut [KbarValue]) {
     #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            // SAFETY: the processor has the features the function is compiled for
-            return unsafe { column_sums_avx2(cols, pairs, out) };
-        }
+    if crate::simd::avx2_fma() {
+        // SAFETY: the processor has the features the function is compiled for
+        return unsafe { column_sums_avx2(cols, pairs, out) };
     }
     column_sums_body(cols, pairs, out, |a, b, c| a * b + c)
 }
@@ -1421,7 +1418,7 @@ mod tests {
         assert!((a.k - kbar(-1.5, 0.5, s, 1.5).unwrap().k).norm() < 1e-12);
     }
 
-    /// The 6-point sums in sx (`column_sums_at`, four pairs at a time and the remainder, as
+    /// The 6-point sums in sx (`GridColumns::interpolate`, four pairs at a time and the rest, as
     /// dispatched: AVX2 + FMA here when the processor has them) reproduce a quintic exactly
     /// (Lagrange interpolation on 6 nodes), agree with the baseline build of the same body and
     /// with `sum6` pair by pair (the form `column_sums` uses).
@@ -1443,8 +1440,14 @@ mod tests {
         let xs: Vec<f64> = (0..23).map(|k| -0.9 + 4.0 * rnd(k + 1, 0.618)).collect();
         let n = xs.len();
         let (mut fast, mut base) = (vec![KbarValue::default(); n], vec![KbarValue::default(); n]);
-        column_sums_at(&cols, lo, &g, a, &xs, &mut fast);
-        column_sums_at_body(&cols, lo, &g, a, &xs, &mut base, |p, q, r| p * q + r);
+        let sums = GridColumns {
+            cols: &cols,
+            lo,
+            g: &g,
+            a,
+        };
+        sums.interpolate(&xs, &mut fast);
+        sums.interpolate_body(&xs, &mut base, |p, q, r| p * q + r);
         for (k, &x) in xs.iter().enumerate() {
             let sx = a * x;
             let t = (sx - g.x0) / g.hx;

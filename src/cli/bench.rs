@@ -40,6 +40,9 @@ fn median_time<T>(k: usize, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)
     let mut times = Vec::with_capacity(k);
     let mut last = None;
     for _ in 0..k.max(1) {
+        // the previous run's result freed first, as a sweep over points frees each C(s)
+        // before the next (its memory is then reused instead of faulted in afresh)
+        drop(last.take());
         let t = Instant::now();
         last = Some(f()?);
         times.push(t.elapsed().as_secs_f64());

@@ -390,10 +390,13 @@ fn switch(sx: f64, sy: f64, r2: f64) -> (f64, f64) {
 /// downstream axis, 0 upstream) so that Psi is smooth off the axis.
 #[inline]
 fn psi(unit: C64, sx: f64, sy: f64) -> (C64, C64) {
+    if sx <= 0.0 || sy <= 0.0 {
+        return (C64::new(0.0, 0.0), C64::new(0.0, 0.0)); // Psi = 0: no logarithm needed
+    }
     psi_ln(unit, sx, sy, sy.ln())
 }
 
-/// `psi` with ln(sy) given (the pairs of two strips share it; unused where Psi is 0).
+/// `psi` with ln(sy) given (the pairs of two strips share it).
 #[inline]
 fn psi_ln(unit: C64, sx: f64, sy: f64, l: f64) -> (C64, C64) {
     if sx <= 0.0 || sy <= 0.0 {

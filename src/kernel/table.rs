@@ -664,10 +664,12 @@ impl KbarTable {
     /// first, so each pair does one 6-point sum in sx instead of one per table (the Lagrange
     /// and Hermite weights are the same for every table; interpolation is linear in the node
     /// values). The axis term Psi of the bands, which depends on each table's ray, is summed
-    /// per pair; pairs in the log-polar grid go through `at` table by table. Each pair's radius
-    /// picks its grid (`level_of`); per grid used, only the columns its pairs' stencils need
-    /// are combined. False (nothing written) when the tables do not share their nodes, for
-    /// supersonic tables, xi = 0 or no pairs: the caller sums `at_strip` (or `at`) itself.
+    /// per pair; pairs in the log-polar grid go through `at` table by table. When the main grid
+    /// serves every pair, one pass (`TableFan::one_grid`); else each pair's radius picks its
+    /// grid (`level_of`) and, per grid used, the columns its pairs' stencils need are combined
+    /// (all of its range where they cover it densely). False (nothing written) when the tables
+    /// do not share their nodes, for supersonic tables, xi = 0 or no pairs: the caller sums
+    /// `at_strip` (or `at`) itself.
     pub fn at_strip_fan(
         tables: &[&KbarTable],
         weights: &[f64],

@@ -32,7 +32,7 @@ mod solve;
 mod tests;
 pub use solve::{
     solve_complex, solve_complex_f64, solve_complex_rows, solve_complex_rows_f64, solve_real,
-    solve_real_f64, solve_real_rows, solve_real_rows_f64, PackedLu, MIXED_MIN_N,
+    solve_real_f64, solve_real_rows, solve_real_rows_f64, transpose, PackedLu, MIXED_MIN_N,
 };
 
 /// Steady matrices of one image group, row-major N x N (row = receiver, column = source panel).

@@ -69,8 +69,8 @@ fn bench_prints_a_row_and_refuses_bad_options() {
         .split(['|', ' '])
         .filter_map(|w| w.parse::<f64>().ok())
         .collect();
-    // N, 3 steady, table, C0 LU, 4 unsteady solves, its, Q point, 2 ratios
-    assert_eq!(numbers.len(), 14, "{row}");
+    // N, 3 steady, table, C0 LU, C0 inv, 4 unsteady solves, its, Q point, 2 ratios
+    assert_eq!(numbers.len(), 15, "{row}");
     assert!(numbers.iter().all(|v| v.is_finite() && *v >= 0.0), "{row}");
     for bad in [&["--repeat", "0"][..], &["--taper", "1.5"][..]] {
         let run = bench(&[&["--n", "60"][..], bad].concat());

@@ -128,13 +128,14 @@ pub fn run(args: &Args) -> Result<()> {
         args.repeat
     );
     println!(
-        "{:>6} | {:>7} {:>7} {:>7} | {:>7} {:>7} | {:>7} {:>7} {:>7} {:>7} {:>4} | {:>7} | {:>6} {:>6}",
+        "{:>6} | {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} {:>7} {:>4} | {:>7} | {:>6} {:>6}",
         "N",
         "st.asm",
         "st.LU64",
         "st.sol",
         "table",
         "C0 LU",
+        "C0 inv",
         "C(s)asm",
         "LU64",
         "LU",
@@ -160,6 +161,11 @@ pub fn run(args: &Args) -> Result<()> {
         let t = Instant::now();
         let pre = SteadyPreconditioner::new(&eng.aic);
         let t_pre = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        if let Some(pre) = &pre {
+            pre.form_inverse();
+        }
+        let t_inv = t.elapsed().as_secs_f64();
         let sb = p / case.flow.ref_length;
         let (t_uasm, rows) = median_time(k, || eng.aic.unsteady_rows(sb, Factor::Table(&tab)))?;
         let np = mesh.panels.len();
@@ -175,17 +181,20 @@ pub fn run(args: &Args) -> Result<()> {
         drop(rows);
         drop(pre);
         // the engine's own choice of solver (and its preconditioner, built here once)
-        let _ = eng.preconditioner();
+        if let Some(pre) = eng.preconditioner() {
+            pre.form_inverse();
+        }
         let (t_q, _) = median_time(k, || eng.q_table(p, p.norm()))?;
         let its = its.map_or("-".to_string(), |k| k.to_string());
         println!(
-            "{:>6} | {:>7.4} {:>7.4} {:>7.4} | {:>7.4} {:>7.4} | {:>7.4} {:>7.4} {:>7.4} {:>7.4} {:>4} | {:>7.4} | {:>6.3} {:>6.3}",
+            "{:>6} | {:>7.4} {:>7.4} {:>7.4} | {:>7.4} {:>7.4} {:>7.4} | {:>7.4} {:>7.4} {:>7.4} {:>7.4} {:>4} | {:>7.4} | {:>6.3} {:>6.3}",
             np,
             t_asm,
             t_sol64,
             t_sol,
             t_tab,
             t_pre,
+            t_inv,
             t_uasm,
             t_lu64,
             t_lu,
@@ -205,16 +214,18 @@ pub fn run(args: &Args) -> Result<()> {
         &mixed,
         "precision LU with double-precision refinement, same answer: influence::solve); table:",
         "Kbar table for the ray of p (built once per ray, reused for every |p| below its",
-        "maximum); C0 LU: the iterative solve's preconditioner, the single-precision LU of C_0",
-        "(built once per Mach number); C(s)asm: unsteady assembly from the table; LU64, LU:",
-        "the complex solve by the double-precision LU and by the mixed one; GMRES, its: by",
-        "GMRES preconditioned with C_0 and the wake's phase (influence::krylov), its",
-        "iterations; Q point: one Q(p) with table and preconditioner in place, as GafEngine",
-        "solves it (GMRES where its budget allows, else the mixed LU). Q/st: Q point over one",
-        "steady solve (st.asm + st.sol); Q/stLU: the same with the LU ((C(s)asm + LU) / (st.asm",
-        "+ st.sol)). The seed's claim: 'only marginally more expensive'. Per-point times are",
-        "medians of --repeat runs (the first run of each also pays one-off costs: fresh pages,",
-        "thread start); table and C0 LU are built once.",
+        "maximum); C0 LU, C0 inv: the iterative solve's preconditioner, the single-precision",
+        "LU of C_0 (built once per Mach number) and its explicit inverse (formed from the LU",
+        "at the third GMRES solve: krylov::INVERSE_AFTER); C(s)asm: unsteady assembly from the",
+        "table; LU64, LU: the complex solve by the double-precision LU and by the mixed one;",
+        "GMRES, its: by GMRES preconditioned with C_0 and the wake's phase (influence::krylov),",
+        "the inverse in place, and its iterations; Q point: one Q(p) with table and",
+        "preconditioner in place, as GafEngine solves it (GMRES where its budget allows, else",
+        "the mixed LU). Q/st: Q point over one steady solve (st.asm + st.sol); Q/stLU: the",
+        "same with the LU ((C(s)asm + LU) / (st.asm + st.sol)). The seed's claim: 'only",
+        "marginally more expensive'. Per-point times are medians of --repeat runs (the first",
+        "run of each also pays one-off costs: fresh pages, thread start); table, C0 LU and C0",
+        "inv are built once.",
     ];
     for l in legend {
         println!("{l}");

@@ -6,7 +6,8 @@
 //! to C_0 where the unsteady factor does (seed Eq. 5: Kbar_p -> 1 as xi -> 0), so C_0's LU,
 //! computed once per Mach number, is a preconditioner whose quality does not depend on the
 //! paneling (iteration counts are the same at N = 250, 1000 and 4000), and each iteration then
-//! costs one pass over C(s) and a pair of triangular solves with C_0's LU (O(N^2)). The
+//! costs one pass over C(s) and one product with C_0^-1 (O(N^2); a pair of triangular solves
+//! with C_0's LU until the inverse is formed at the third solve, `INVERSE_AFTER`). The
 //! preconditioner is
 //!
 //!   M = D_r C_0 D_s,  D_r = diag exp(-s_bar (x_i - x_c)),  D_s = diag exp(s_bar (x_j - x_c)),
@@ -21,15 +22,15 @@
 //!
 //! Flexible GMRES (Saad 1993; GMRES: Saad & Schultz 1986) runs the right-hand sides in
 //! lockstep, one Arnoldi process per column, so that every iteration reads C(s) once for all
-//! of them (`rows_times`, a row-parallel, cache-tiled product) and solves with C_0's LU once
-//! for their 2 m real and imaginary parts. Right preconditioning keeps the monitored residual
+//! of them (`rows_times`, a row-parallel, cache-tiled product, two columns per pass) and
+//! applies C_0^-1 once to their 2 m real and imaginary parts. Right preconditioning keeps the monitored residual
 //! the true one, W - C X; the answer is accepted only after a final explicit residual
 //! W - C X in double precision meets 10 GMRES_TOL, otherwise the caller falls back to the LU
 //! (`None`).
 use faer::Mat;
 use rayon::prelude::*;
 
-use super::solve::PackedLu;
+use super::solve::{transpose, PackedLu};
 use super::{linalg_pool, SteadyAic};
 use crate::C64;
 
@@ -48,16 +49,19 @@ pub const GMRES_MAX_ITER: usize = 50;
 /// that |p| on).
 pub const GMRES_MIN_BUDGET: usize = 25;
 
-/// How many iterations cost as much as the complex LU, for N panels and m right-hand sides:
-/// an iteration costs about N^2 (1.64 + 0.62 m) ns (C(s) x, the triangular solves of M^-1
-/// and the orthogonalization; `splane bench` at N = 4000: 42-50 ms with m = 2, 115-134 ms
-/// with m = 10) and the mixed LU about 0.0305 N^3 ns (1.7-2.4 s), so the budget is
-/// 0.0305 N / (1.64 + 0.62 m), capped at GMRES_MAX_ITER: 42 for N = 4000 and m = 2, 15 for
-/// m = 10, 10 for N = 1000 and m = 2. Ratios measured on this machine (2-core Xeon with
+/// How many iterations cost as much as the complex LU, for N panels and m right-hand sides.
+/// An iteration (C(s) x, the product with C_0^-1 and the orthogonalization) costs about
+/// N^2 (1.0 + 0.55 m) ns + 0.15 ms, the mixed LU about 0.027 N^3 + 35 N^2 ns (`splane bench`,
+/// N = 250-4000, m = 2, 5, 10, per iteration: m = 2 1.2-1.6, 1.8-2.2, 2.2-2.3 N^2 ns at
+/// N = 1000, 2000, 4000; m = 10 5.3-8.2; the LU 0.055-0.10 s, 0.28-0.43 s, 1.7-2.4 s). So the
+/// budget is 27 for N = 1000 and m = 2, 41 for N = 2000, 50 (the cap) for N = 4000; 22 for
+/// N = 4000 and m = 10, 9 for N = 250. Ratios measured on this machine (2-core Xeon with
 /// AVX-512); they decide only which solver runs, not the answer.
 pub fn iteration_budget(n: usize, m: usize) -> usize {
-    let b = 0.0305 * n as f64 / (1.64 + 0.62 * m as f64);
-    (b.floor() as usize).min(GMRES_MAX_ITER)
+    let n2 = (n * n) as f64;
+    let lu = 0.027 * n2 * n as f64 + 35.0 * n2;
+    let iteration = n2 * (1.0 + 0.55 * m as f64) + 1.5e5;
+    ((lu / iteration).floor() as usize).min(GMRES_MAX_ITER)
 }
 
 /// Largest |Re s_bar| |x - x_c| for which the phase factors are used; beyond it they would
@@ -179,11 +183,25 @@ impl Iterative {
     }
 }
 
-/// The single-precision LU of C_0 and the x of the receivers and sources, for M^-1.
+/// Solves with the preconditioner before its explicit inverse is formed (`SteadyPreconditioner`):
+/// the inverse costs about two LUs and saves 10-20 ms per iteration at N = 4000 (0.3-0.45 s
+/// per point), so it is formed at the third point, once the mesh has shown it is solved
+/// repeatedly.
+pub const INVERSE_AFTER: usize = 2;
+
+/// C_0 in single precision for M^-1 (its LU, and from the third solve on its explicit
+/// inverse), and the x of the receivers and sources.
 pub struct SteadyPreconditioner {
     n: usize,
     /// LU of C_0^T (C_0 row-major read column-major), solved transposed
     lu: PackedLu<f32>,
+    /// C_0^-1, column-major n x n, once formed (`form_inverse`): M^-1 is then one matrix
+    /// product per iteration. For 2 m = 4 real right-hand sides at N = 4000: 8 ms, against
+    /// 23 ms for the two triangular solves with the LU (faer packs the factors on every
+    /// call); 17 against 33 ms for 20.
+    inv: std::sync::OnceLock<Vec<f32>>,
+    /// GMRES solves run with this preconditioner
+    solves: std::sync::atomic::AtomicUsize,
     /// x_i - x_c of the receivers' control points
     x_ctrl: Vec<f64>,
     /// x_j - x_c of the sources' load points
@@ -217,9 +235,26 @@ impl SteadyPreconditioner {
         Some(SteadyPreconditioner {
             n,
             lu,
+            inv: std::sync::OnceLock::new(),
+            solves: std::sync::atomic::AtomicUsize::new(0),
             x_ctrl: xs.iter().map(|x| x - xc).collect(),
             x_load: xl.iter().map(|x| x - xc).collect(),
         })
+    }
+
+    /// Form C_0^-1 from the LU (once; `gmres_rows` does it at its INVERSE_AFTER + 1-th solve).
+    /// The row-major C_0 read column-major is C_0^T, so the LU's inverse is C_0^-T and its
+    /// transpose C_0^-1. Whether it is finite was settled by the LU's probe in `new` (a
+    /// non-finite inverse would only cost the fallback to the LU: GMRES's explicit residual
+    /// check).
+    pub fn form_inverse(&self) {
+        self.inv
+            .get_or_init(|| linalg_pool().install(|| transpose(&self.lu.inverse())));
+    }
+
+    /// Whether the explicit inverse is in use.
+    pub fn has_inverse(&self) -> bool {
+        self.inv.get().is_some()
     }
 
     /// The diagonal phase factors 1 / D_r and 1 / D_s at s_bar (all 1 when PHASE_MAX is
@@ -242,7 +277,8 @@ impl SteadyPreconditioner {
     }
 
     /// M^-1 v = D_s^-1 C_0^-1 D_r^-1 v for each column v: the real and imaginary parts of
-    /// all columns as 2 m real right-hand sides of one triangular solve.
+    /// all columns as 2 m real columns of one product with C_0^-1 (or of one triangular solve
+    /// with its LU before the inverse is formed).
     fn apply(&self, phases: &(Vec<C64>, Vec<C64>), v: &[Vec<C64>]) -> Vec<Vec<C64>> {
         let (n, m) = (self.n, v.len());
         let mut b = Mat::<f32>::from_fn(n, 2 * m, |i, k| {
@@ -253,11 +289,30 @@ impl SteadyPreconditioner {
                 z.im as f32
             }
         });
-        linalg_pool().install(|| self.lu.solve_in_place(true, b.as_mut()));
+        let x = match self.inv.get() {
+            Some(inv) => {
+                let mut x = Mat::<f32>::zeros(n, 2 * m);
+                linalg_pool().install(|| {
+                    faer::linalg::matmul::matmul(
+                        x.as_mut(),
+                        faer::Accum::Replace,
+                        faer::MatRef::from_column_major_slice(inv, n, n),
+                        b.as_ref(),
+                        1.0,
+                        faer::get_global_parallelism(),
+                    )
+                });
+                x
+            }
+            None => {
+                linalg_pool().install(|| self.lu.solve_in_place(true, b.as_mut()));
+                b
+            }
+        };
         (0..m)
             .map(|j| {
                 (0..n)
-                    .map(|i| C64::new(b[(i, 2 * j)] as f64, b[(i, 2 * j + 1)] as f64) * phases.1[i])
+                    .map(|i| C64::new(x[(i, 2 * j)] as f64, x[(i, 2 * j + 1)] as f64) * phases.1[i])
                     .collect()
             })
             .collect()
@@ -269,6 +324,11 @@ impl SteadyPreconditioner {
 /// ((xr, xr), (xi, xi)): sum a_k x_k = (sum ar xr - ai xi, sum ai xr + ar xi), from the even
 /// and odd lanes (`block_product`).
 pub fn rows_times(a: &[C64], n: usize, x: &[Vec<C64>]) -> Vec<Vec<C64>> {
+    rows_times_with(Kernel::detect(), a, n, x)
+}
+
+/// `rows_times` with the given build of the inner sums (tests compare the three).
+fn rows_times_with(kernel: Kernel, a: &[C64], n: usize, x: &[Vec<C64>]) -> Vec<Vec<C64>> {
     let dup = |f: fn(&C64) -> f64| -> Vec<Vec<f64>> {
         x.iter()
             .map(|c| c.iter().flat_map(|z| [f(z), f(z)]).collect())
@@ -276,7 +336,7 @@ pub fn rows_times(a: &[C64], n: usize, x: &[Vec<C64>]) -> Vec<Vec<C64>> {
     };
     let (xr, xi) = (dup(|z| z.re), dup(|z| z.im));
     let flat: &[f64] = bytemuck::cast_slice(a);
-    block_product(flat, 2 * n, &xr, &xi, |p, q| {
+    block_product(kernel, flat, 2 * n, &xr, &xi, |p, q| {
         let even = |v: &[f64; LANES]| v.iter().step_by(2).sum::<f64>();
         let odd = |v: &[f64; LANES]| v.iter().skip(1).step_by(2).sum::<f64>();
         // p lanes: (ar xr, ai xr), q lanes: (ar xi, ai xi)
@@ -284,7 +344,8 @@ pub fn rows_times(a: &[C64], n: usize, x: &[Vec<C64>]) -> Vec<Vec<C64>> {
     })
 }
 
-/// Accumulator width of `block_product` (a multiple of every SIMD width used).
+/// Accumulator width of `block_product`: a multiple of every SIMD width used. A lane holds
+/// sums over entries t of its own parity (`finish` tells real from imaginary parts by it).
 const LANES: usize = 8;
 /// Rows per parallel task and row entries per tile: a tile of ROWS rows and the columns'
 /// matching pieces (2 x 8 KB each) stay in cache while every column uses them, so each row
@@ -292,12 +353,35 @@ const LANES: usize = 8;
 const ROWS: usize = 16;
 const TILE: usize = 1024;
 
+/// Which build of the inner sums (`dots`) runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kernel {
+    /// AVX-512F: GROUP rows x PAIR columns per pass, 8-wide
+    Avx512,
+    /// AVX2 + FMA: GROUP rows x 1 column per pass, 4-wide
+    Avx2,
+    /// the baseline target's plain body
+    Plain,
+}
+
+impl Kernel {
+    fn detect() -> Kernel {
+        if crate::simd::avx512() {
+            Kernel::Avx512
+        } else if crate::simd::avx2_fma() {
+            Kernel::Avx2
+        } else {
+            Kernel::Plain
+        }
+    }
+}
+
 /// For every row i of the row-major matrix `a` (rows of length `len`) and every column j:
-/// the lane-wise sums p = sum_t a_it u_jt and q = sum_t a_it v_jt (t = lane mod LANES), combined
-/// into y_ij by `finish`; returned as columns. Parallel over rows, tiled for the cache; the
-/// inner sums are compiled for AVX-512, for AVX2 with FMA and for the baseline target, chosen
-/// at run time (`dots`).
+/// the lane-wise sums p = sum_t a_it u_jt and q = sum_t a_it v_jt (`LANES`), combined into y_ij
+/// by `finish`; returned as columns. Parallel over rows, tiled for the cache; the inner sums
+/// take GROUP rows and PAIR columns at a time (`dots`).
 fn block_product(
+    kernel: Kernel,
     a: &[f64],
     len: usize,
     u: &[Vec<f64>],
@@ -322,12 +406,19 @@ fn block_product(
                     let i = (r0 + (g0 + r).min(nr - 1)) * len;
                     &a[i + t0..i + t1]
                 });
-                for j in 0..m {
-                    let sums = dots(&rows, &u[j][t0..t1], &v[j][t0..t1]);
-                    for (r, (p, q)) in sums.iter().enumerate().take(nr - g0) {
-                        let k = 2 * ((g0 + r) * m + j);
-                        acc[k].iter_mut().zip(p).for_each(|(a, b)| *a += b);
-                        acc[k + 1].iter_mut().zip(q).for_each(|(a, b)| *a += b);
+                // PAIR columns at a time: each row piece loaded once for both (an odd last
+                // column is paired with itself and counted once)
+                for j0 in (0..m).step_by(PAIR) {
+                    let cols: [usize; PAIR] = std::array::from_fn(|c| (j0 + c).min(m - 1));
+                    let uc = cols.map(|j| &u[j][t0..t1]);
+                    let vc = cols.map(|j| &v[j][t0..t1]);
+                    let sums = dots(kernel, &rows, &uc, &vc);
+                    for (c, per) in sums.iter().enumerate().take(m - j0) {
+                        for (r, (p, q)) in per.iter().enumerate().take(nr - g0) {
+                            let k = 2 * ((g0 + r) * m + j0 + c);
+                            acc[k].iter_mut().zip(p).for_each(|(a, b)| *a += b);
+                            acc[k + 1].iter_mut().zip(q).for_each(|(a, b)| *a += b);
+                        }
                     }
                 }
             }
@@ -341,83 +432,149 @@ fn block_product(
         .collect()
 }
 
-/// Rows handled together by `dots`.
+/// Rows and columns handled together by `dots`.
 const GROUP: usize = 4;
+const PAIR: usize = 2;
 
-/// Lane sums type of `dots`: per row of the group, (p, q).
+/// Lane sums of one column: per row of the group, (p, q).
 type Sums = [([f64; LANES], [f64; LANES]); GROUP];
 
-/// Per row r of the group: p[t mod LANES] = sum a_rt u_t, q likewise with v (one tile of
-/// `block_product`). Accumulators are locals (registers); the AVX-512 build keeps all 2 GROUP
-/// of them in registers.
+/// Per column c of the pair and row r of the group: p = sum_t a_rt u_ct and q = sum_t a_rt v_ct
+/// lane-wise (one tile of `block_product`; all slices of one length).
 #[inline]
-fn dots(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if crate::simd::avx512() {
-            // SAFETY: the processor has the features the function is compiled for
-            return unsafe { dots_avx512(a, u, v) };
-        }
-        if crate::simd::avx2_fma() {
-            // SAFETY: as above
-            return unsafe { dots_avx2(a, u, v) };
-        }
-    }
-    dots_body(a, u, v, f64::mul_add_plain)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,fma")]
-fn dots_avx512(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
-    dots_body(a, u, v, f64::mul_add)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn dots_avx2(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
-    dots_body(a, u, v, f64::mul_add)
-}
-
-/// a * b + c without fusing (the baseline target has no FMA instruction; `mul_add` would
-/// call the C library).
-trait PlainMulAdd {
-    fn mul_add_plain(self, b: f64, c: f64) -> f64;
-}
-impl PlainMulAdd for f64 {
-    #[inline(always)]
-    fn mul_add_plain(self, b: f64, c: f64) -> f64 {
-        self * b + c
-    }
-}
-
-#[inline(always)]
-fn dots_body(
+fn dots(
+    kernel: Kernel,
     a: &[&[f64]; GROUP],
-    u: &[f64],
-    v: &[f64],
-    fma: impl Fn(f64, f64, f64) -> f64,
-) -> Sums {
-    let mut s: Sums = [([0.0; LANES], [0.0; LANES]); GROUP];
-    let len = u.len();
+    u: &[&[f64]; PAIR],
+    v: &[&[f64]; PAIR],
+) -> [Sums; PAIR] {
+    assert!(a.iter().chain(u).chain(v).all(|x| x.len() == u[0].len()));
+    match kernel {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `Kernel::detect` chose it, so the processor has AVX-512F; lengths asserted
+        Kernel::Avx512 if crate::simd::avx512() => unsafe { dots_avx512(a, u, v) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above, AVX2 and FMA
+        Kernel::Avx2 if crate::simd::avx2_fma() => {
+            std::array::from_fn(|c| unsafe { dots_avx2(a, u[c], v[c]) })
+        }
+        _ => std::array::from_fn(|c| dots_plain(a, u[c], v[c])),
+    }
+}
+
+/// `dots` with AVX-512F intrinsics: the 4 GROUP accumulators of the pair (16 of the 32
+/// registers) are named vectors, so every row load feeds four multiply-adds and every column
+/// load GROUP. (A generic body over `[f64; LANES]` arrays, returned through memory, kept its
+/// accumulators there: a store after every multiply-add, half the speed.) The last len %
+/// LANES entries go into lanes 0.. (tiles start at multiples of LANES).
+///
+/// # Safety
+/// The processor has AVX-512F, and every slice has the length of `u[0]`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn dots_avx512(a: &[&[f64]; GROUP], u: &[&[f64]; PAIR], v: &[&[f64]; PAIR]) -> [Sums; PAIR] {
+    use std::arch::x86_64::*;
+    let len = u[0].len();
     let full = len - len % LANES;
-    for t in (0..full).step_by(LANES) {
-        let (ut, vt) = (&u[t..t + LANES], &v[t..t + LANES]);
-        for (r, row) in a.iter().enumerate() {
-            let at = &row[t..t + LANES];
-            for l in 0..LANES {
-                s[r].0[l] = fma(at[l], ut[l], s[r].0[l]);
-                s[r].1[l] = fma(at[l], vt[l], s[r].1[l]);
+    // per row: (u_0, v_0, u_1, v_1) accumulators
+    let mut acc = [[_mm512_setzero_pd(); 2 * PAIR]; GROUP];
+    for o in (0..full).step_by(LANES) {
+        // SAFETY: o + LANES <= len for every slice (the caller's contract)
+        unsafe {
+            let cols: [__m512d; 2 * PAIR] = std::array::from_fn(|c| {
+                let x = if c % 2 == 0 { u[c / 2] } else { v[c / 2] };
+                _mm512_loadu_pd(x.as_ptr().add(o))
+            });
+            for (r, row) in a.iter().enumerate() {
+                let at = _mm512_loadu_pd(row.as_ptr().add(o));
+                for c in 0..2 * PAIR {
+                    acc[r][c] = _mm512_fmadd_pd(at, cols[c], acc[r][c]);
+                }
             }
         }
     }
-    // the last len % LANES entries, into lanes 0.. (tiles start at multiples of LANES)
-    for (r, row) in a.iter().enumerate() {
-        for l in 0..len - full {
-            s[r].0[l] += row[full + l] * u[full + l];
-            s[r].1[l] += row[full + l] * v[full + l];
+    // stored by constant-bound loops (unrolled, so `acc` stays in registers above)
+    let mut out = [[([0.0; LANES], [0.0; LANES]); GROUP]; PAIR];
+    for r in 0..GROUP {
+        for c in 0..PAIR {
+            // SAFETY: each target holds LANES f64
+            unsafe {
+                _mm512_storeu_pd(out[c][r].0.as_mut_ptr(), acc[r][2 * c]);
+                _mm512_storeu_pd(out[c][r].1.as_mut_ptr(), acc[r][2 * c + 1]);
+            }
         }
     }
-    s
+    for (c, sums) in out.iter_mut().enumerate() {
+        for (r, s) in sums.iter_mut().enumerate() {
+            tail(s, a[r], u[c], v[c], full);
+        }
+    }
+    out
+}
+
+/// `dots` for one column with AVX2 and FMA intrinsics, 4-wide (lanes 4.. stay 0): 2 GROUP
+/// accumulators and the column's two vectors fit AVX2's 16 registers.
+///
+/// # Safety
+/// The processor has AVX2 and FMA, and every slice has the length of `u`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn dots_avx2(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
+    use std::arch::x86_64::*;
+    const W: usize = 4;
+    let len = u.len();
+    let full = len - len % W;
+    let mut acc = [[_mm256_setzero_pd(); 2]; GROUP];
+    for o in (0..full).step_by(W) {
+        // SAFETY: o + W <= len for every slice (the caller's contract)
+        unsafe {
+            let (ut, vt) = (
+                _mm256_loadu_pd(u.as_ptr().add(o)),
+                _mm256_loadu_pd(v.as_ptr().add(o)),
+            );
+            for (r, row) in a.iter().enumerate() {
+                let at = _mm256_loadu_pd(row.as_ptr().add(o));
+                acc[r][0] = _mm256_fmadd_pd(at, ut, acc[r][0]);
+                acc[r][1] = _mm256_fmadd_pd(at, vt, acc[r][1]);
+            }
+        }
+    }
+    let mut out = [([0.0; LANES], [0.0; LANES]); GROUP];
+    for r in 0..GROUP {
+        // SAFETY: each target holds LANES >= W f64
+        unsafe {
+            _mm256_storeu_pd(out[r].0.as_mut_ptr(), acc[r][0]);
+            _mm256_storeu_pd(out[r].1.as_mut_ptr(), acc[r][1]);
+        }
+    }
+    for (r, s) in out.iter_mut().enumerate() {
+        tail(s, a[r], u, v, full);
+    }
+    out
+}
+
+/// `dots` for one column in plain code (the baseline target).
+fn dots_plain(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
+    let len = u.len();
+    let full = len - len % LANES;
+    std::array::from_fn(|r| {
+        let mut s = ([0.0; LANES], [0.0; LANES]);
+        for (t, ((x, y), z)) in a[r][..full].iter().zip(u).zip(v).enumerate() {
+            s.0[t % LANES] += x * y;
+            s.1[t % LANES] += x * z;
+        }
+        tail(&mut s, a[r], u, v, full);
+        s
+    })
+}
+
+/// Entries t >= full of one row and column into lanes t - full (full is even).
+#[inline(always)]
+fn tail(s: &mut ([f64; LANES], [f64; LANES]), row: &[f64], u: &[f64], v: &[f64], full: usize) {
+    for t in full..u.len() {
+        s.0[t - full] += row[t] * u[t];
+        s.1[t - full] += row[t] * v[t];
+    }
 }
 
 fn norm(v: &[C64]) -> f64 {
@@ -544,6 +701,12 @@ pub fn gmres_rows(
         return None;
     }
     let phases = pre.phases(sbar);
+    let solves = pre
+        .solves
+        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    if solves >= INVERSE_AFTER {
+        pre.form_inverse();
+    }
     let cols: Vec<Vec<C64>> = (0..w.ncols())
         .map(|j| w.col(j).iter().copied().collect())
         .collect();
@@ -604,11 +767,12 @@ mod tests {
         engine_from(&v.to_string(), file)
     }
 
-    /// The tiled, vectorized block product against the plain sum, on sizes that are not
-    /// multiples of the lanes, the tile or the row groups.
+    /// The tiled, vectorized block product against the plain sum, by each build of the inner
+    /// sums this processor can run (AVX-512, AVX2, plain), on sizes that are not multiples of
+    /// the lanes, the tile, the row groups or the column pairs (n = 603: rows of 1206 reals,
+    /// two tiles, the second with a tail of 6; 1, 2 and 3 columns).
     #[test]
     fn rows_times_matches_plain_product() {
-        let (n, m) = (37, 3);
         let mut seed = 1u64;
         let mut next = || {
             seed = seed
@@ -616,15 +780,27 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
-        let a: Vec<C64> = (0..n * n).map(|_| C64::new(next(), next())).collect();
-        let x: Vec<Vec<C64>> = (0..m)
-            .map(|_| (0..n).map(|_| C64::new(next(), next())).collect())
-            .collect();
-        let y = rows_times(&a, n, &x);
-        for j in 0..m {
-            for i in 0..n {
-                let want: C64 = (0..n).map(|k| a[i * n + k] * x[j][k]).sum();
-                assert!((y[j][i] - want).norm() < 1e-13, "{i} {j}");
+        let mut kernels = vec![Kernel::Plain];
+        if crate::simd::avx2_fma() {
+            kernels.push(Kernel::Avx2);
+        }
+        if crate::simd::avx512() {
+            kernels.push(Kernel::Avx512);
+        }
+        for (n, m) in [(37, 3), (603, 3), (603, 2), (20, 1)] {
+            let a: Vec<C64> = (0..n * n).map(|_| C64::new(next(), next())).collect();
+            let x: Vec<Vec<C64>> = (0..m)
+                .map(|_| (0..n).map(|_| C64::new(next(), next())).collect())
+                .collect();
+            for &kernel in &kernels {
+                let y = rows_times_with(kernel, &a, n, &x);
+                for j in 0..m {
+                    for i in 0..n {
+                        let want: C64 = (0..n).map(|k| a[i * n + k] * x[j][k]).sum();
+                        let d = (y[j][i] - want).norm();
+                        assert!(d < 1e-12, "{kernel:?} n {n} row {i} column {j}: {d:.1e}");
+                    }
+                }
             }
         }
     }
@@ -674,14 +850,37 @@ mod tests {
         assert!(gmres_rows(&rows, n, &w, &other, sb, GMRES_MAX_ITER).is_none());
     }
 
+    /// The preconditioner forms C_0^-1 at its third solve (INVERSE_AFTER = 2), and the
+    /// product with it preconditions as the triangular solves did: same iterations (to one),
+    /// same answer (the LU's to 1e-10).
+    #[test]
+    fn inverse_is_formed_at_the_third_solve() {
+        let eng = engine("swept_wing_pylon.json", None);
+        let n = eng.aic.n;
+        let sb = C64::new(-0.1, 0.7) / eng.b();
+        let rows = eng.aic.unsteady_rows(sb, Factor::Direct).unwrap();
+        let w = eng.normalwash(sb);
+        let lu = solve_complex_rows(&rows, n, &w).unwrap();
+        let pre = SteadyPreconditioner::new(&eng.aic).unwrap();
+        let mut its = vec![];
+        for k in 0..=INVERSE_AFTER {
+            assert_eq!(pre.has_inverse(), k > INVERSE_AFTER, "solve {k}");
+            let (x, i) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();
+            assert!(rel(&x, &lu) < 1e-10, "solve {k}: {:.1e}", rel(&x, &lu));
+            its.push(i);
+        }
+        assert!(pre.has_inverse());
+        assert!(its[INVERSE_AFTER].abs_diff(its[0]) <= 1, "{its:?}");
+    }
+
     /// The extrapolation of iteration counts along |s_bar| (bench wing, |p| = 0.42 and 0.82
-    /// solved in 14 and 23: |p| = 2 expects about 50, beyond the budget of 42 there).
+    /// solved in 14 and 23: |p| = 2 expects about 50, beyond the budget of 38 for 5 modes).
     #[test]
     fn iteration_counts_extrapolate() {
         let (lo, hi) = ((0.84, 14), (1.64, 23));
         let e = expected_iterations(lo, hi, 4.0).unwrap();
         assert!(
-            (e - 49.55).abs() < 0.01 && e > iteration_budget(4000, 2) as f64,
+            (e - 49.55).abs() < 0.01 && e > iteration_budget(4000, 5) as f64,
             "{e}"
         );
         assert!(expected_iterations(lo, hi, 1.0).is_none());
@@ -694,8 +893,10 @@ mod tests {
     /// The budget model: GMRES only for large N and few right-hand sides.
     #[test]
     fn budget_grows_with_n_and_falls_with_modes() {
-        assert!(iteration_budget(1000, 2) < GMRES_MIN_BUDGET);
-        assert!(iteration_budget(4000, 2) >= 40);
+        assert!(iteration_budget(250, 2) < GMRES_MIN_BUDGET);
+        assert!(iteration_budget(1000, 2) >= GMRES_MIN_BUDGET);
+        assert!(iteration_budget(1000, 5) < GMRES_MIN_BUDGET);
+        assert!(iteration_budget(4000, 2) >= 45);
         assert!(iteration_budget(4000, 10) < GMRES_MIN_BUDGET);
         assert_eq!(iteration_budget(100_000, 1), GMRES_MAX_ITER);
     }

@@ -14,7 +14,7 @@
 //! while cond(C) is well below 1/eps_32 = 1.7e7. Influence matrices of panel methods are far
 //! from that (the diagonal dominates); the tests check an ill-conditioned matrix falls back.
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::lu::partial_pivoting::{factor, solve};
+use faer::linalg::lu::partial_pivoting::{factor, inverse, solve};
 use faer::perm::PermRef;
 use faer::{get_global_parallelism, Mat, MatMut, MatRef};
 use rayon::prelude::*;
@@ -88,6 +88,49 @@ impl<T: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send + Sync> Pa
             solve::solve_in_place(lu, lu, perm, rhs, par, stack);
         }
     }
+}
+
+impl<T: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send + Sync> PackedLu<T> {
+    /// A^-1, column-major: (L U)^-1 by faer's `partial_pivoting::inverse` (the two triangular
+    /// inverses and their product, 4/3 N^3 operations beyond the factorization), then the
+    /// column permutation. For a matrix applied many times to a few vectors: one product with
+    /// it is about three times faster than the two triangular solves (`SteadyPreconditioner`).
+    pub fn inverse(&self) -> Mat<T> {
+        let n = self.n;
+        let par = get_global_parallelism();
+        let perm = PermRef::new_checked(&self.fwd, &self.bwd, n);
+        let mut out = Mat::<T>::zeros(n, n);
+        let mut buf = MemBuffer::new(inverse::inverse_scratch::<usize, T>(n, par));
+        let lu = MatRef::from_column_major_slice(&self.lu, n, n);
+        inverse::inverse(out.as_mut(), lu, lu, perm, par, MemStack::new(&mut buf));
+        out
+    }
+}
+
+/// a^T of a square matrix as a column-major buffer, by 64 x 64 blocks (each block's rows and
+/// columns stay in cache), output columns in parallel. (faer's `transpose().to_owned()` took
+/// 0.33 s at N = 4000, a third of the inverse it followed.)
+pub fn transpose<T: Copy + Send + Sync + bytemuck::Zeroable>(a: &Mat<T>) -> Vec<T> {
+    const B: usize = 64;
+    let n = a.nrows();
+    assert_eq!(a.ncols(), n, "transpose: square matrices only");
+    let mut out = bytemuck::zeroed_vec::<T>(n * n);
+    if n > 0 {
+        out.par_chunks_mut(B * n).enumerate().for_each(|(jb, dst)| {
+            let j0 = jb * B;
+            let nj = dst.len() / n;
+            for i0 in (0..n).step_by(B) {
+                for dj in 0..nj {
+                    // out[i, j0 + dj] = a[j0 + dj, i] for i in the row block
+                    let col = &mut dst[dj * n + i0..dj * n + (i0 + B).min(n)];
+                    for (di, d) in col.iter_mut().enumerate() {
+                        *d = a[(j0 + dj, i0 + di)];
+                    }
+                }
+            }
+        });
+    }
+    out
 }
 
 /// Column-major, contiguous copy of `a` with `f` applied to every entry, columns filled in

@@ -202,3 +202,22 @@ fn singular_is_an_error() {
         .to_string();
     assert!(e.contains("singular"), "{e}");
 }
+
+/// PackedLu::inverse times A is the identity (to 1e-12), and the blocked transpose is the
+/// transpose exactly, on a size that is not a multiple of its 64 x 64 blocks.
+#[test]
+fn inverse_and_transpose() {
+    let n = 150;
+    let a = aic_like(n);
+    let inv = PackedLu::factor(a.as_ref()).inverse();
+    let prod = &inv * &a;
+    let id = Mat::<C64>::from_fn(n, n, |i, j| C64::new((i == j) as u8 as f64, 0.0));
+    assert!(rel(&prod, &id) < 1e-12, "{:.1e}", rel(&prod, &id));
+    let t = transpose(&a);
+    for i in 0..n {
+        for j in 0..n {
+            // column j of a^T holds row j of a
+            assert_eq!(t[j * n + i], a[(j, i)]);
+        }
+    }
+}

@@ -23,10 +23,10 @@
 //! Flexible GMRES (Saad 1993; GMRES: Saad & Schultz 1986) runs the right-hand sides in
 //! lockstep, one Arnoldi process per column, so that every iteration reads C(s) once for all
 //! of them (`rows_times`, a row-parallel, cache-tiled product, two columns per pass) and
-//! applies C_0^-1 once to their 2 m real and imaginary parts. Right preconditioning keeps the monitored residual
-//! the true one, W - C X; the answer is accepted only after a final explicit residual
-//! W - C X in double precision meets 10 GMRES_TOL, otherwise the caller falls back to the LU
-//! (`None`).
+//! applies C_0^-1 once to their 2 m real and imaginary parts. Right preconditioning keeps the
+//! monitored residual the true one, W - C X; the answer is accepted only after a final
+//! explicit residual W - C X in double precision meets 10 GMRES_TOL, otherwise the caller
+//! falls back to the LU (`None`).
 use faer::Mat;
 use rayon::prelude::*;
 

@@ -115,7 +115,14 @@ pub struct GafEngine {
     /// The iterative solve of large systems (`influence::krylov::Iterative`: when to use it,
     /// its preconditioner and its record).
     iterative: crate::influence::krylov::Iterative,
+    /// C(s) buffers of earlier points, for the next ones (`unsteady_rows_in`; at most
+    /// SPARE_BUFFERS kept).
+    spare: std::sync::Mutex<Vec<Vec<C64>>>,
 }
+
+/// C(s) buffers `GafEngine` keeps between points: one per point solved at the same time
+/// (parallel root-locus branches), up to two.
+const SPARE_BUFFERS: usize = 2;
 
 /// `GafEngine::resolution` above which `resolution_note` speaks (about 1 % error).
 pub const RESOLUTION_NOTE: f64 = 0.1;
@@ -141,6 +148,7 @@ impl GafEngine {
             building: std::sync::Mutex::new(vec![]),
             reserve: std::sync::atomic::AtomicU64::new(0),
             iterative: Default::default(),
+            spare: std::sync::Mutex::new(vec![]),
         })
     }
 
@@ -279,9 +287,17 @@ impl GafEngine {
         self.iterative.record()
     }
 
+    /// Q(p) from C(s) assembled with `f`, in a buffer of an earlier point when one is spare.
     fn q_with(&self, p: C64, f: crate::influence::Factor) -> Result<DMatrix<C64>> {
-        let rows = self.aic.unsteady_rows(p / self.b(), f)?;
-        self.q_from_rows(p, &rows)
+        let spare = || self.spare.lock().unwrap_or_else(|e| e.into_inner());
+        let buf = spare().pop().unwrap_or_default();
+        let rows = self.aic.unsteady_rows_in(p / self.b(), f, buf)?;
+        let q = self.q_from_rows(p, &rows);
+        let mut kept = spare();
+        if kept.len() < SPARE_BUFFERS {
+            kept.push(rows);
+        }
+        q
     }
 
     /// Q(p) with direct kernel evaluation for every panel pair (no table).

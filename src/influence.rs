@@ -331,8 +331,23 @@ impl SteadyAic {
 
     /// C(s) row-major (row = receiver), assembled in parallel over receivers.
     pub fn unsteady_rows(&self, sbar: C64, factor: Factor) -> Result<Vec<C64>> {
+        self.unsteady_rows_in(sbar, factor, Vec::new())
+    }
+
+    /// `unsteady_rows` written into `buf` (zeroed in parallel) when it holds N^2 entries, else
+    /// into a fresh buffer. Reusing the previous point's buffer saves its page faults: fresh
+    /// memory costs this machine about 0.1 s per 128 MB on first touch, a zeroing pass over
+    /// the same bytes a tenth of that (C(s) is 256 MB at N = 4000).
+    pub fn unsteady_rows_in(&self, sbar: C64, factor: Factor, buf: Vec<C64>) -> Result<Vec<C64>> {
         let n = self.n;
-        let mut rows = vec![C64::new(0.0, 0.0); n * n];
+        let zero = C64::new(0.0, 0.0);
+        let mut rows = if buf.len() == n * n && n > 0 {
+            let mut buf = buf;
+            buf.par_chunks_mut(n).for_each(|r| r.fill(zero));
+            buf
+        } else {
+            vec![zero; n * n]
+        };
         if sbar == C64::new(0.0, 0.0) {
             for g in &self.groups {
                 for (r, c) in rows.iter_mut().zip(&g.c0) {

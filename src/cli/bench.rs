@@ -40,21 +40,41 @@ fn median_time<T>(k: usize, mut f: impl FnMut() -> Result<T>) -> Result<(f64, T)
     let mut times = Vec::with_capacity(k);
     let mut last = None;
     for _ in 0..k.max(1) {
-        // the previous run's result freed first, as a sweep over points frees each C(s)
-        // before the next (its memory is then reused instead of faulted in afresh)
+        // the previous run's result freed first, as a sweep over points frees each result
+        // before the next
         drop(last.take());
         let t = Instant::now();
         last = Some(f()?);
         times.push(t.elapsed().as_secs_f64());
     }
+    Ok((median(times), last.expect("at least one run")))
+}
+
+/// `median_time` of `k` runs of `f`, each handed the previous run's result to fill again (C(s)
+/// assembled into the previous point's buffer, as `GafEngine` does between points).
+fn median_time_reusing<T: Default>(
+    k: usize,
+    mut f: impl FnMut(T) -> Result<T>,
+) -> Result<(f64, T)> {
+    let mut times = Vec::with_capacity(k);
+    let mut last = T::default();
+    for _ in 0..k.max(1) {
+        let t = Instant::now();
+        last = f(last)?;
+        times.push(t.elapsed().as_secs_f64());
+    }
+    Ok((median(times), last))
+}
+
+/// The median of some times (at least one).
+fn median(mut times: Vec<f64>) -> f64 {
     times.sort_by(f64::total_cmp);
     let m = times.len() / 2;
-    let median = if times.len() % 2 == 1 {
+    if times.len() % 2 == 1 {
         times[m]
     } else {
         0.5 * (times[m - 1] + times[m])
-    };
-    Ok((median, last.expect("at least one run")))
+    }
 }
 
 /// A full-span wing of span 4, root chord 1 and the given taper (1: rectangular, AR 4), with
@@ -167,7 +187,9 @@ pub fn run(args: &Args) -> Result<()> {
         }
         let t_inv = t.elapsed().as_secs_f64();
         let sb = p / case.flow.ref_length;
-        let (t_uasm, rows) = median_time(k, || eng.aic.unsteady_rows(sb, Factor::Table(&tab)))?;
+        let (t_uasm, rows) = median_time_reusing(k, |buf| {
+            eng.aic.unsteady_rows_in(sb, Factor::Table(&tab), buf)
+        })?;
         let np = mesh.panels.len();
         let wc = eng.normalwash(sb);
         let (t_lu64, _) = median_time(k, || solve_complex_rows_f64(&rows, np, &wc))?;
@@ -224,7 +246,8 @@ pub fn run(args: &Args) -> Result<()> {
         "the mixed LU). Q/st: Q point over one steady solve (st.asm + st.sol); Q/stLU: the",
         "same with the LU ((C(s)asm + LU) / (st.asm + st.sol)). The seed's claim: 'only",
         "marginally more expensive'. Per-point times are medians of --repeat runs (the first",
-        "run of each also pays one-off costs: fresh pages, thread start); table, C0 LU and C0",
+        "run of each also pays one-off costs: fresh pages, thread start; C(s) is assembled into",
+        "the previous run's buffer, as the engine does between points); table, C0 LU and C0",
         "inv are built once.",
     ];
     for l in legend {

@@ -179,3 +179,39 @@ fn row_terms_match_the_formula() {
         }
     }
 }
+
+/// C(s) assembled into a used buffer (`unsteady_rows_in`, as `GafEngine` does between
+/// points) equals a fresh assembly exactly, for the table and the direct paths, on a mesh with
+/// image groups (whose rows are sums, so a buffer not zeroed would show); through the engine,
+/// Q after another point equals a fresh engine's Q.
+#[test]
+fn reused_buffers_give_fresh_results() {
+    let eng = engine("rect_ar4_ground0.5.json");
+    let (p1, p2) = (C64::new(-0.1, 0.5), C64::new(0.2, 0.3));
+    let tab = eng.table_for(p2, p2.norm()).unwrap();
+    let sb = |p: C64| p / eng.b();
+    for table in [true, false] {
+        let f = || {
+            if table {
+                Factor::Table(&tab)
+            } else {
+                Factor::Direct
+            }
+        };
+        let used = eng.aic.unsteady_rows(sb(p1), Factor::Direct).unwrap();
+        let again = eng.aic.unsteady_rows_in(sb(p2), f(), used).unwrap();
+        let fresh = eng.aic.unsteady_rows(sb(p2), f()).unwrap();
+        assert!(again == fresh, "table {table}");
+    }
+    // a buffer of the wrong size is replaced
+    let small = vec![C64::new(1.0, 0.0); 7];
+    let r = eng
+        .aic
+        .unsteady_rows_in(sb(p2), Factor::Direct, small)
+        .unwrap();
+    assert!(r == eng.aic.unsteady_rows(sb(p2), Factor::Direct).unwrap());
+    eng.q_table(p1, 1.0).unwrap();
+    let q = eng.q_table(p2, 1.0).unwrap();
+    let q_fresh = engine("rect_ar4_ground0.5.json").q_table(p2, 1.0).unwrap();
+    assert!(q == q_fresh, "{}", (&q - &q_fresh).norm());
+}

@@ -336,8 +336,9 @@ impl SteadyAic {
 
     /// `unsteady_rows` written into `buf` (zeroed in parallel) when it holds N^2 entries, else
     /// into a fresh buffer. Reusing the previous point's buffer saves its page faults: fresh
-    /// memory costs this machine about 0.1 s per 128 MB on first touch, a zeroing pass over
-    /// the same bytes a tenth of that (C(s) is 256 MB at N = 4000).
+    /// memory costs this machine 0.1-0.2 s per 128 MB on first touch, several times a zeroing
+    /// pass over the same bytes (C(s) is 256 MB at N = 4000; `splane gaf` there, 12 points:
+    /// 16.1 s with fresh buffers, 12 s reusing them).
     pub fn unsteady_rows_in(&self, sbar: C64, factor: Factor, buf: Vec<C64>) -> Result<Vec<C64>> {
         let n = self.n;
         let zero = C64::new(0.0, 0.0);

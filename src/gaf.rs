@@ -263,12 +263,16 @@ impl GafEngine {
     }
 
     /// Solve C(s) X = W (C row-major at s_bar): by preconditioned GMRES where
-    /// `influence::krylov::Iterative` takes it (large N, few modes), else by the LU.
+    /// `influence::krylov::Iterative` takes it (large N, few modes: the costs it measures),
+    /// else by the LU, timed for those costs.
     fn solve(&self, sbar: C64, rows: &[C64], w: &faer::Mat<C64>) -> Result<faer::Mat<C64>> {
-        match self.iterative.solve(&self.aic, sbar, rows, w) {
-            Some(x) => Ok(x),
-            None => crate::influence::solve_complex_rows(rows, w.nrows(), w),
+        if let Some(x) = self.iterative.solve(&self.aic, sbar, rows, w) {
+            return Ok(x);
         }
+        let t = std::time::Instant::now();
+        let x = crate::influence::solve_complex_rows(rows, w.nrows(), w)?;
+        self.iterative.note_lu(t.elapsed().as_secs_f64());
+        Ok(x)
     }
 
     /// The iterative solve's preconditioner, built on first use (None if C_0 has no
@@ -285,6 +289,12 @@ impl GafEngine {
     /// The iterative solve's record so far (`krylov::Record`).
     pub fn iterative_record(&self) -> crate::influence::krylov::Record {
         self.iterative.record()
+    }
+
+    /// The solvers' costs measured so far (`krylov::Costs`: what decides between GMRES and
+    /// the LU once measured).
+    pub fn solver_costs(&self) -> crate::influence::krylov::Costs {
+        self.iterative.costs()
     }
 
     /// Q(p) from C(s) assembled with `f`, in a buffer of an earlier point when one is spare.

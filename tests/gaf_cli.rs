@@ -7,7 +7,7 @@ fn gaf_reports_the_iterative_solver() {
     let dir = std::env::temp_dir().join(format!("splane-gafcli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let case = dir.join("wing.json");
-    // 1980 panels, one mode: the iteration budget allows GMRES (iteration_budget >= 25)
+    // 1980 panels, one mode: the prior iteration budget allows GMRES (iteration_budget >= 25)
     std::fs::write(
         &case,
         r#"{"name": "wing-1980", "flow": {"mach": 0.5, "ref_length": 0.5},
@@ -28,8 +28,12 @@ fn gaf_reports_the_iterative_solver() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
+    // GMRES at every point, or at all but one where the LU is timed against it
+    // (`krylov::Costs::needs_lu_timing`)
     assert!(
-        stdout.contains("solver: GMRES preconditioned by C_0 at 3 points"),
+        stdout.contains("solver: GMRES preconditioned by C_0 at 3 points")
+            || stdout.contains("solver: GMRES preconditioned by C_0 at 2 points")
+                && stdout.contains("1 to time the LU against GMRES"),
         "{stdout}"
     );
     let file = splane::gaf::GafFile::load(&out).unwrap();

@@ -206,6 +206,11 @@ pub fn run(args: &Args) -> Result<()> {
         if let Some(pre) = eng.preconditioner() {
             pre.form_inverse();
         }
+        // two untimed points first: the engine times GMRES and, where the choice is close,
+        // the LU (krylov::Costs), and then keeps to the faster
+        for _ in 0..2 {
+            eng.q_table(p, p.norm())?;
+        }
         let (t_q, _) = median_time(k, || eng.q_table(p, p.norm()))?;
         let its = its.map_or("-".to_string(), |k| k.to_string());
         println!(
@@ -242,8 +247,9 @@ pub fn run(args: &Args) -> Result<()> {
         "table; LU64, LU: the complex solve by the double-precision LU and by the mixed one;",
         "GMRES, its: by GMRES preconditioned with C_0 and the wake's phase (influence::krylov),",
         "the inverse in place, and its iterations; Q point: one Q(p) with table and",
-        "preconditioner in place, as GafEngine solves it (GMRES where its budget allows, else",
-        "the mixed LU). Q/st: Q point over one steady solve (st.asm + st.sol); Q/stLU: the",
+        "preconditioner in place, as GafEngine solves it after two untimed points (GMRES where",
+        "the costs it has measured on this machine favour it, else the mixed LU: krylov::Costs).",
+        "Q/st: Q point over one steady solve (st.asm + st.sol); Q/stLU: the",
         "same with the LU ((C(s)asm + LU) / (st.asm + st.sol)). The seed's claim: 'only",
         "marginally more expensive'. Per-point times are medians of --repeat runs (the first",
         "run of each also pays one-off costs: fresh pages, thread start; C(s) is assembled into",

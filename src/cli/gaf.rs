@@ -125,9 +125,11 @@ pub fn run(args: &Args) -> Result<()> {
         iterations: its,
         fallbacks,
         skipped,
+        slower,
+        lu_timing,
         ..
     } = eng.iterative_record();
-    if solves + fallbacks + skipped > 0 {
+    if solves + fallbacks + skipped + slower + lu_timing > 0 {
         let mut why = vec![];
         if fallbacks > 0 {
             why.push(format!("{fallbacks} after GMRES ran out of iterations"));
@@ -136,6 +138,14 @@ pub fn run(args: &Args) -> Result<()> {
             why.push(format!(
                 "{skipped} where the iteration counts so far extrapolate beyond the budget"
             ));
+        }
+        if slower > 0 {
+            why.push(format!(
+                "{slower} where GMRES measured slower than the LU on this machine"
+            ));
+        }
+        if lu_timing > 0 {
+            why.push(format!("{lu_timing} to time the LU against GMRES"));
         }
         let why = if why.is_empty() {
             String::new()

@@ -27,6 +27,13 @@
 //! monitored residual the true one, W - C X; the answer is accepted only after a final
 //! explicit residual W - C X in double precision meets 10 GMRES_TOL, otherwise the caller
 //! falls back to the LU (`None`).
+//!
+//! Which solver serves a point (`Iterative::solve`) is decided on this machine's times: a
+//! prior cost model (`iteration_budget`) picks the first trial; every GMRES solve is then timed
+//! (`Timing`), C_0's LU was timed when the preconditioner was built, and `GafEngine` times its
+//! LU solves, so that GMRES is kept where one LU costs at least GMRES_MIN_BUDGET of its
+//! iterations (`Costs`). Between machines the two solvers' relative cost differs by a factor of
+//! two (Costs' constants); the answer does not depend on the choice beyond GMRES_TOL.
 use faer::Mat;
 use rayon::prelude::*;
 
@@ -43,25 +50,184 @@ pub const GMRES_TOL: f64 = 1e-12;
 /// Most iterations ever taken before the fallback to the LU.
 pub const GMRES_MAX_ITER: usize = 50;
 
-/// Smallest `iteration_budget` for which the iterative solve is tried: typical points need
+/// Smallest budget (measured, `Costs::budget`) for which the iterative solve is used, and the
+/// least cap of a trial (`Costs::cap`): typical points need
 /// 9-25 iterations (module doc), 44 at |p| = 2 on the bench wing; a solve that runs out costs
 /// the budget's iterations and then the LU, once per engine (`GafEngine` keeps to the LU from
 /// that |p| on).
 pub const GMRES_MIN_BUDGET: usize = 25;
 
-/// How many iterations cost as much as the complex LU, for N panels and m right-hand sides.
-/// An iteration (C(s) x, the product with C_0^-1 and the orthogonalization) costs about
+/// How many iterations cost as much as the complex LU, for N panels and m right-hand sides:
+/// the prior, used until the engine has timed its own solves (`Costs`). An iteration (C(s) x, the product with C_0^-1 and the orthogonalization) costs about
 /// N^2 (1.0 + 0.55 m) ns + 0.15 ms, the mixed LU about 0.027 N^3 + 35 N^2 ns (`splane bench`,
 /// N = 250-4000, m = 2, 5, 10, per iteration: m = 2 1.2-1.6, 1.8-2.2, 2.2-2.3 N^2 ns at
 /// N = 1000, 2000, 4000; m = 10 5.3-8.2; the LU 0.055-0.10 s, 0.28-0.43 s, 1.7-2.4 s). So the
 /// budget is 27 for N = 1000 and m = 2, 41 for N = 2000, 50 (the cap) for N = 4000; 22 for
 /// N = 4000 and m = 10, 9 for N = 250. Ratios measured on this machine (2-core Xeon with
-/// AVX-512); they decide only which solver runs, not the answer.
+/// AVX-512); they decide only which solver is tried first, not the answer.
 pub fn iteration_budget(n: usize, m: usize) -> usize {
     let n2 = (n * n) as f64;
     let lu = 0.027 * n2 * n as f64 + 35.0 * n2;
     let iteration = n2 * (1.0 + 0.55 * m as f64) + 1.5e5;
     ((lu / iteration).floor() as usize).min(GMRES_MAX_ITER)
+}
+
+/// Smallest prior `iteration_budget` for which GMRES is tried on a mesh whose costs have not
+/// been measured yet (`Costs`): the prior's constants are one machine's, and on another the
+/// two solvers' relative cost differs by a factor of two (2-core AMD EPYC with AVX-512,
+/// 2026-12-21: ten modes at N = 4000, 45 ms per iteration against the prior's 104, the LU
+/// 1.75 s against 2.29). Half of GMRES_MIN_BUDGET: where GMRES loses, each of a mesh's trial
+/// points (`Costs::cap`, the first three) costs at most about two LUs, once per mesh.
+pub const GMRES_TRY_BUDGET: usize = 12;
+
+/// The complex mixed LU's time over that of C_0's real single-precision LU at the same N,
+/// used for the LU's cost until the engine has timed one: 4 by operation count ((8/3) N^3
+/// against (2/3) N^3 real operations); measured 3.0-3.3 (Xeon) and 3.85 (EPYC) at N = 4000,
+/// 2.5-3.2 at N = 1000, so it errs towards trying GMRES.
+pub const LU_PER_C0_LU: f64 = 4.0;
+
+/// Fewest iterations of a solve whose time is taken as the iteration's (`Costs::note_gmres`):
+/// a solve's fixed costs (the final residual's product pass, the set-up) are spread over its
+/// iterations, about 1.5 times the iteration's own cost at the two iterations of p = 0.
+pub const TIMED_MIN_ITERATIONS: usize = 8;
+
+/// What the solves of one mesh cost on this machine, measured as they run: the inputs of the
+/// measured budget (`Costs::budget`), which replaces the prior `iteration_budget` once GMRES
+/// has run. Fastest times seen (the others carry other load).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Costs {
+    /// Seconds of C_0's single-precision LU (the preconditioner's).
+    pub c0_lu: Option<f64>,
+    /// Seconds of the complex mixed LU solve of C(s) (`GafEngine`'s fallback).
+    pub lu: Option<f64>,
+    /// Right-hand sides and seconds per GMRES iteration, with the inverse in place
+    /// (`Timing::iteration_seconds`).
+    pub iteration: Option<(usize, f64)>,
+}
+
+impl Costs {
+    /// The LU's time: measured, else LU_PER_C0_LU times C_0's.
+    pub fn lu_seconds(&self) -> Option<f64> {
+        self.lu.or(self.c0_lu.map(|t| LU_PER_C0_LU * t))
+    }
+
+    /// How many iterations with m right-hand sides cost one LU, from measured times (None
+    /// until both are known for this m).
+    pub fn budget(&self, m: usize) -> Option<usize> {
+        let (_, t) = self.iteration.filter(|&(mi, _)| mi == m)?;
+        let lu = self.lu_seconds()?;
+        Some(((lu / t).floor() as usize).min(GMRES_MAX_ITER))
+    }
+
+    /// The solver for a point of n unknowns and m right-hand sides where `expected`
+    /// iterations are expected (`expected_at`; GMRES_MIN_BUDGET when unknown). With measured
+    /// costs, GMRES capped at the measured budget where that covers the expected iterations,
+    /// but first the LU once to be timed while its time is only estimated and the budget is
+    /// under twice them (where the estimate's error could decide, `needs_lu_timing`). Without,
+    /// a trial where the prior `iteration_budget` reaches GMRES_TRY_BUDGET, capped at the
+    /// larger of the prior and GMRES_MIN_BUDGET (a mesh's first INVERSE_AFTER + 1 GMRES solves
+    /// are trials: the iteration is timed once the inverse is in place, `note_gmres`), unless
+    /// the expected iterations exceed that cap.
+    pub fn choose(&self, n: usize, m: usize, expected: Option<f64>) -> Choice {
+        let need = expected.unwrap_or(GMRES_MIN_BUDGET as f64);
+        if self.needs_lu_timing(m, need) {
+            return Choice::Lu(Why::TimeLu);
+        }
+        match self.budget(m) {
+            Some(b) if b as f64 >= need => Choice::Gmres(b),
+            Some(_) => Choice::Lu(Why::Slower),
+            None => {
+                let prior = iteration_budget(n, m);
+                let cap = prior.max(GMRES_MIN_BUDGET);
+                if prior < GMRES_TRY_BUDGET {
+                    Choice::Lu(Why::Small)
+                } else if need > cap as f64 {
+                    Choice::Lu(Why::Beyond)
+                } else {
+                    Choice::Gmres(cap)
+                }
+            }
+        }
+    }
+
+    /// Whether the choice between the solvers waits on timing the LU (`choose`): its time is
+    /// only estimated and the measured budget is under twice the iterations needed.
+    pub fn needs_lu_timing(&self, m: usize, need: f64) -> bool {
+        self.lu.is_none() && self.budget(m).is_some_and(|b| (b as f64) < 2.0 * need)
+    }
+
+    fn keep_fastest(old: Option<f64>, t: f64) -> Option<f64> {
+        if !(t.is_finite() && t > 0.0) {
+            return old;
+        }
+        Some(old.map_or(t, |o| o.min(t)))
+    }
+
+    /// Take in a timed GMRES solve of m right-hand sides: one with the inverse in place and of
+    /// TIMED_MIN_ITERATIONS or more (until then a mesh's solves are trials, `cap`).
+    pub fn note_gmres(&mut self, m: usize, timing: &Timing) {
+        if timing.iterations < TIMED_MIN_ITERATIONS {
+            return;
+        }
+        let Some(t) = timing.iteration_seconds() else {
+            return;
+        };
+        let old = self.iteration.filter(|&(mi, _)| mi == m).map(|(_, t)| t);
+        self.iteration = Costs::keep_fastest(old, t).map(|t| (m, t));
+    }
+
+    /// Take in a timed LU solve.
+    pub fn note_lu(&mut self, seconds: f64) {
+        self.lu = Costs::keep_fastest(self.lu, seconds);
+    }
+}
+
+/// The solver `Costs::choose` picks for a point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Choice {
+    /// GMRES with this iteration cap.
+    Gmres(usize),
+    /// The LU, and why.
+    Lu(Why),
+}
+
+/// Why a point goes to the LU (`Choice`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Why {
+    /// Nothing measured and the prior budget below GMRES_TRY_BUDGET: a small mesh or many
+    /// right-hand sides.
+    Small,
+    /// Nothing measured and the iterations expected beyond the trial's cap.
+    Beyond,
+    /// The LU is timed once, the choice being close (`Costs::needs_lu_timing`).
+    TimeLu,
+    /// The measured budget is below the iterations expected.
+    Slower,
+}
+
+/// Where the time of one GMRES solve went (`gmres_rows_timed`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timing {
+    /// Iterations taken.
+    pub iterations: usize,
+    /// The whole solve, the products C(s) x (with the final residual's), the preconditioner
+    /// M^-1, and the forming of C_0^-1 where this solve formed it (seconds).
+    pub seconds: f64,
+    pub product: f64,
+    pub apply: f64,
+    pub inverse: f64,
+    /// Whether M^-1 used the explicit inverse.
+    pub with_inverse: bool,
+}
+
+impl Timing {
+    /// Seconds per iteration with the inverse in place: the solve's time less the inverse's
+    /// forming, over the iterations (None without iterations, or for a solve by triangular
+    /// solves, which cost 2-3 times the inverse's product and are not what later points pay).
+    pub fn iteration_seconds(&self) -> Option<f64> {
+        (self.iterations > 0 && self.with_inverse)
+            .then(|| (self.seconds - self.inverse) / self.iterations as f64)
+    }
 }
 
 /// Largest |Re s_bar| |x - x_c| for which the phase factors are used; beyond it they would
@@ -86,6 +252,27 @@ pub fn expected_iterations(lo: (f64, usize), hi: (f64, usize), s: f64) -> Option
     Some(hi.1 as f64 + slope.max(0.0) * (s - hi.0))
 }
 
+/// Iterations expected at |s_bar| = `s` up to the largest |s_bar| solved, from the same
+/// (|s_bar|, iterations) pairs as `expected_iterations`: the smallest's count below it,
+/// linear between the two. None beyond the largest.
+pub fn iterations_within(lo: (f64, usize), hi: (f64, usize), s: f64) -> Option<f64> {
+    if s > hi.0 {
+        return None;
+    }
+    if s <= lo.0 || hi.0 <= lo.0 {
+        return Some(lo.1 as f64);
+    }
+    let t = (s - lo.0) / (hi.0 - lo.0);
+    Some(lo.1 as f64 + t * (hi.1 as f64 - lo.1 as f64))
+}
+
+/// Iterations expected at |s_bar| = `s` from a mesh's record (`iterations_within`, else
+/// `expected_iterations`); None without history or too far beyond it.
+pub fn expected_at(range: Option<((f64, usize), (f64, usize))>, s: f64) -> Option<f64> {
+    let (lo, hi) = range?;
+    iterations_within(lo, hi, s).or_else(|| expected_iterations(lo, hi, s))
+}
+
 /// What the iterative solves of one mesh have done so far.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Record {
@@ -96,6 +283,11 @@ pub struct Record {
     pub fallbacks: usize,
     /// Points sent to the LU without trying, their expected iterations being over the budget.
     pub skipped: usize,
+    /// Points sent to the LU because the measured costs (`Costs`) put fewer iterations in one
+    /// LU than the point is expected to need.
+    pub slower: usize,
+    /// Points sent to the LU to time it (`Costs::needs_lu_timing`).
+    pub lu_timing: usize,
     /// (|s_bar|, iterations) of the solves at the smallest and the largest |s_bar|.
     pub range: Option<((f64, usize), (f64, usize))>,
     /// Smallest |s_bar| at which GMRES ran out: points at or beyond it go to the LU.
@@ -109,13 +301,15 @@ pub struct Iterative {
     disabled: std::sync::atomic::AtomicBool,
     precond: std::sync::OnceLock<Option<SteadyPreconditioner>>,
     record: std::sync::Mutex<Record>,
+    costs: std::sync::Mutex<Costs>,
 }
 
 impl Iterative {
     /// X of C X = W (C row-major at s_bar) by GMRES, or None where the caller should use the
-    /// LU: the budget is below GMRES_MIN_BUDGET (`iteration_budget`), GMRES ran out at a
-    /// |s_bar| this small before, the counts so far extrapolate beyond the budget
-    /// (`expected_iterations`), C_0 has no preconditioner, or GMRES runs out now.
+    /// LU: the iteration cap (`Costs::cap`: measured costs, else the prior budget) rules it
+    /// out, GMRES ran out at a |s_bar| this small before, the counts so far extrapolate
+    /// beyond the cap (`expected_iterations`), C_0 has no preconditioner, or GMRES runs out
+    /// now. Every GMRES solve is timed into the costs.
     pub fn solve(
         &self,
         aic: &SteadyAic,
@@ -123,26 +317,39 @@ impl Iterative {
         rows: &[C64],
         w: &Mat<C64>,
     ) -> Option<Mat<C64>> {
-        let n = w.nrows();
-        let budget = iteration_budget(n, w.ncols());
+        let (n, m) = (w.nrows(), w.ncols());
         let s = sbar.norm();
-        if self.disabled.load(std::sync::atomic::Ordering::Relaxed) || budget < GMRES_MIN_BUDGET {
+        if self.disabled.load(std::sync::atomic::Ordering::Relaxed) {
             return None;
         }
-        {
-            let mut r = self.record.lock().unwrap();
+        let cap = {
+            let mut r = self.lock_record();
             if r.limit.is_some_and(|l| s >= l) {
                 return None;
             }
-            let expected = r.range.and_then(|(lo, hi)| expected_iterations(lo, hi, s));
-            if expected.is_some_and(|e| e > budget as f64) {
-                r.skipped += 1;
-                return None;
+            match self.costs().choose(n, m, expected_at(r.range, s)) {
+                Choice::Gmres(cap) => cap,
+                Choice::Lu(why) => {
+                    match why {
+                        Why::Small => {}
+                        Why::Beyond => r.skipped += 1,
+                        Why::TimeLu => r.lu_timing += 1,
+                        Why::Slower => r.slower += 1,
+                    }
+                    return None;
+                }
+            }
+        };
+        let pre = self.preconditioner(aic)?;
+        let (out, timing) = gmres_rows_timed(rows, n, w, pre, sbar, cap);
+        {
+            let mut c = self.lock_costs();
+            c.c0_lu.get_or_insert(pre.lu_seconds);
+            if out.is_some() {
+                c.note_gmres(m, &timing);
             }
         }
-        let pre = self.preconditioner(aic)?;
-        let out = gmres_rows(rows, n, w, pre, sbar, budget);
-        let mut r = self.record.lock().unwrap();
+        let mut r = self.lock_record();
         match &out {
             Some((_, its)) => {
                 let its = *its;
@@ -164,6 +371,24 @@ impl Iterative {
         out.map(|(x, _)| x)
     }
 
+    /// Take in the time of an LU solve of this mesh's C(s) (`GafEngine` times its own).
+    pub fn note_lu(&self, seconds: f64) {
+        self.lock_costs().note_lu(seconds);
+    }
+
+    /// The costs measured so far.
+    pub fn costs(&self) -> Costs {
+        *self.lock_costs()
+    }
+
+    fn lock_costs(&self) -> std::sync::MutexGuard<'_, Costs> {
+        self.costs.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn lock_record(&self) -> std::sync::MutexGuard<'_, Record> {
+        self.record.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
     /// The preconditioner of `aic`, built on first use (None if C_0 has no single-precision
     /// LU).
     pub fn preconditioner(&self, aic: &SteadyAic) -> Option<&SteadyPreconditioner> {
@@ -179,7 +404,7 @@ impl Iterative {
     }
 
     pub fn record(&self) -> Record {
-        *self.record.lock().unwrap()
+        *self.lock_record()
     }
 }
 
@@ -202,6 +427,8 @@ pub struct SteadyPreconditioner {
     inv: std::sync::OnceLock<Vec<f32>>,
     /// GMRES solves run with this preconditioner
     solves: std::sync::atomic::AtomicUsize,
+    /// Seconds its LU took (`Costs::c0_lu`).
+    lu_seconds: f64,
     /// x_i - x_c of the receivers' control points
     x_ctrl: Vec<f64>,
     /// x_j - x_c of the sources' load points
@@ -222,7 +449,9 @@ impl SteadyPreconditioner {
         }
         let low: Vec<f32> = rows.par_iter().map(|&c| c as f32).collect();
         drop(rows);
+        let t = std::time::Instant::now();
         let lu = linalg_pool().install(|| PackedLu::factor_buffer(low, n));
+        let lu_seconds = t.elapsed().as_secs_f64();
         // a singular C_0 shows as a non-finite solve
         let mut probe = Mat::<f32>::from_fn(n, 1, |i, _| 1.0 + i as f32 / n as f32);
         linalg_pool().install(|| lu.solve_in_place(true, probe.as_mut()));
@@ -237,6 +466,7 @@ impl SteadyPreconditioner {
             lu,
             inv: std::sync::OnceLock::new(),
             solves: std::sync::atomic::AtomicUsize::new(0),
+            lu_seconds,
             x_ctrl: xs.iter().map(|x| x - xc).collect(),
             x_load: xl.iter().map(|x| x - xc).collect(),
         })
@@ -697,33 +927,55 @@ pub fn gmres_rows(
     sbar: C64,
     max_iter: usize,
 ) -> Option<(Mat<C64>, usize)> {
+    gmres_rows_timed(rows, n, w, pre, sbar, max_iter).0
+}
+
+/// `gmres_rows` with where its time went (`Timing`, for `Costs`).
+pub fn gmres_rows_timed(
+    rows: &[C64],
+    n: usize,
+    w: &Mat<C64>,
+    pre: &SteadyPreconditioner,
+    sbar: C64,
+    max_iter: usize,
+) -> (Option<(Mat<C64>, usize)>, Timing) {
+    let start = std::time::Instant::now();
+    let mut timing = Timing::default();
     if pre.n != n || w.nrows() != n || rows.len() != n * n {
-        return None;
+        return (None, timing);
     }
+    let since = |t: std::time::Instant| t.elapsed().as_secs_f64();
     let phases = pre.phases(sbar);
     let solves = pre
         .solves
         .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    if solves >= INVERSE_AFTER {
+    if solves >= INVERSE_AFTER && !pre.has_inverse() {
+        let t = std::time::Instant::now();
         pre.form_inverse();
+        timing.inverse = since(t);
     }
+    timing.with_inverse = pre.has_inverse();
     let cols: Vec<Vec<C64>> = (0..w.ncols())
         .map(|j| w.col(j).iter().copied().collect())
         .collect();
     let mut arn: Vec<Arnoldi> = cols.iter().cloned().map(Arnoldi::new).collect();
-    let mut iters = 0;
     while arn.iter().any(|a| !a.done) {
-        if iters == max_iter {
-            return None;
+        if timing.iterations == max_iter {
+            timing.seconds = since(start);
+            return (None, timing);
         }
-        iters += 1;
+        timing.iterations += 1;
         let active: Vec<usize> = (0..arn.len()).filter(|&j| !arn[j].done).collect();
         let v: Vec<Vec<C64>> = active
             .iter()
             .map(|&j| arn[j].basis.last().unwrap().clone())
             .collect();
+        let t = std::time::Instant::now();
         let z = pre.apply(&phases, &v);
+        timing.apply += since(t);
+        let t = std::time::Instant::now();
         let az = rows_times(rows, n, &z);
+        timing.product += since(t);
         let mut picked: Vec<&mut Arnoldi> = arn.iter_mut().filter(|a| !a.done).collect();
         picked
             .par_iter_mut()
@@ -732,7 +984,9 @@ pub fn gmres_rows(
     }
     // X = Z y, and the explicit residual check
     let x: Vec<Vec<C64>> = arn.iter().map(|a| a.combination()).collect();
+    let t = std::time::Instant::now();
     let cx = rows_times(rows, n, &x);
+    timing.product += since(t);
     let ok = cols.iter().zip(&cx).all(|(wj, cj)| {
         let r: f64 = wj
             .iter()
@@ -742,7 +996,12 @@ pub fn gmres_rows(
             .sqrt();
         r.is_finite() && r <= 10.0 * GMRES_TOL * norm(wj)
     });
-    ok.then(|| (Mat::from_fn(n, x.len(), |i, j| x[j][i]), iters))
+    let its = timing.iterations;
+    timing.seconds = since(start);
+    (
+        ok.then(|| (Mat::from_fn(n, x.len(), |i, j| x[j][i]), its)),
+        timing,
+    )
 }
 
 #[cfg(test)]
@@ -752,6 +1011,13 @@ mod tests {
     use crate::geometry::Case;
     use crate::influence::solve::tests::rel;
     use crate::influence::{solve_complex_rows, Factor};
+
+    /// A 1980-panel wing with one mode: large enough for GMRES (`iteration_budget`).
+    const WING_1980: &str = r#"{"name": "wing-1980", "flow": {"mach": 0.5, "ref_length": 0.5},
+        "surfaces": [{"name": "wing", "kind": "wing", "segments": [{"root_le": [0, -2, 0],
+          "root_chord": 1, "tip_le": [0, 2, 0], "tip_chord": 1, "nchord": 30,
+          "nspan": 66}]}],
+        "modes": [{"name": "pitch", "kind": "pitch", "point": [0.25, 0, 0]}]}"#;
 
     fn engine_from(text: &str, name: &str) -> GafEngine {
         GafEngine::from_case(&Case::from_json(text, name).unwrap()).unwrap()
@@ -890,6 +1156,140 @@ mod tests {
         assert!((e - 23.0 * 2.0 / 1.64).abs() < 1e-9);
     }
 
+    /// The measured budget: LU time (measured, else LU_PER_C0_LU times C_0's) over the
+    /// iteration's, for the same number of right-hand sides only; GMRES where it covers the
+    /// iterations expected (GMRES_MIN_BUDGET when unknown); with the LU's time estimated and
+    /// the budget under twice them, the LU once to time it; without measurements a trial where
+    /// the prior reaches GMRES_TRY_BUDGET and the expected iterations fit its cap; the fastest
+    /// time kept, non-finite times and solves of under TIMED_MIN_ITERATIONS ignored.
+    #[test]
+    fn measured_costs_choose_the_solver() {
+        use Choice::{Gmres, Lu};
+        let none = Costs::default();
+        assert_eq!(none.choose(250, 2, None), Lu(Why::Small));
+        assert!(iteration_budget(4000, 10) >= GMRES_TRY_BUDGET);
+        assert_eq!(none.choose(4000, 10, None), Gmres(GMRES_MIN_BUDGET));
+        assert_eq!(none.choose(4000, 10, Some(30.0)), Lu(Why::Beyond));
+        assert_eq!(none.choose(4000, 1, None), Gmres(GMRES_MAX_ITER));
+        let mut c = Costs {
+            c0_lu: Some(0.5),
+            ..Costs::default()
+        };
+        let timed = |iterations, seconds| Timing {
+            iterations,
+            seconds,
+            with_inverse: true,
+            ..Timing::default()
+        };
+        c.note_gmres(10, &timed(20, 1.25));
+        assert_eq!(c.iteration, Some((10, 0.0625)));
+        assert_eq!(c.lu_seconds(), Some(2.0));
+        assert_eq!(c.budget(10), Some(32));
+        assert_eq!(c.choose(4000, 10, None), Lu(Why::TimeLu), "32 < 2 x 25");
+        assert_eq!(c.choose(4000, 10, Some(15.0)), Gmres(32), "32 >= 2 x 15");
+        assert_eq!(c.budget(2), None, "another m: the prior decides");
+        assert_eq!(c.choose(4000, 2, None), Gmres(GMRES_MAX_ITER));
+        c.note_lu(f64::NAN);
+        c.note_lu(1.5);
+        c.note_lu(3.0);
+        assert_eq!(c.lu, Some(1.5));
+        assert_eq!(c.budget(10), Some(24));
+        assert!(!c.needs_lu_timing(10, 25.0));
+        assert_eq!(c.choose(4000, 10, None), Lu(Why::Slower));
+        assert_eq!(c.choose(4000, 10, Some(24.5)), Lu(Why::Slower));
+        assert_eq!(c.choose(4000, 10, Some(15.0)), Gmres(24));
+        let fast = Costs { lu: Some(2.5), ..c };
+        assert_eq!(fast.budget(10), Some(40));
+        assert_eq!(fast.choose(4000, 10, None), Gmres(40));
+        let estimated = Costs {
+            c0_lu: Some(1.0),
+            lu: None,
+            ..c
+        };
+        assert_eq!(estimated.budget(10), Some(GMRES_MAX_ITER));
+        assert!(!estimated.needs_lu_timing(10, 25.0));
+        assert_eq!(estimated.choose(4000, 10, None), Gmres(GMRES_MAX_ITER));
+        // a solve of few iterations (p = 0) does not count, nor a slower one
+        let before = c;
+        c.note_gmres(10, &timed(TIMED_MIN_ITERATIONS - 1, 0.01));
+        c.note_gmres(10, &timed(10, 5.0));
+        assert_eq!(c, before);
+    }
+
+    /// Expected iterations from a mesh's record: the smallest |s_bar|'s count below it,
+    /// linear between the smallest and the largest, extrapolated beyond (`expected_iterations`).
+    #[test]
+    fn expected_iterations_from_the_record() {
+        let range = Some(((0.2, 9), (1.0, 17)));
+        assert_eq!(expected_at(None, 0.5), None);
+        assert_eq!(expected_at(range, 0.1), Some(9.0));
+        assert!((expected_at(range, 0.6).unwrap() - 13.0).abs() < 1e-12);
+        assert_eq!(expected_at(range, 1.0), Some(17.0));
+        assert!((expected_at(range, 1.5).unwrap() - 22.0).abs() < 1e-12);
+        assert_eq!(expected_at(range, 3.5), None);
+        assert_eq!(expected_at(Some(((1.0, 5), (1.0, 5))), 0.5), Some(5.0));
+    }
+
+    /// Seconds per iteration with the inverse in place: the inverse's forming left out; none
+    /// for a solve by triangular solves or without iterations.
+    #[test]
+    fn iteration_seconds_with_the_inverse() {
+        let t = Timing {
+            iterations: 4,
+            seconds: 3.0,
+            product: 0.5,
+            apply: 0.5,
+            inverse: 1.0,
+            with_inverse: true,
+        };
+        assert_eq!(t.iteration_seconds(), Some(0.5));
+        let before = Timing {
+            with_inverse: false,
+            inverse: 0.0,
+            ..t
+        };
+        assert_eq!(before.iteration_seconds(), None);
+        assert_eq!(Timing::default().iteration_seconds(), None);
+    }
+
+    /// On a mesh GMRES takes: its first solve records C_0's LU time, not the iteration's (the
+    /// inverse is not formed yet); with the inverse in place the iteration's (one right-hand
+    /// side); an LU timed at fewer iterations than the point took then sends it to the LU,
+    /// counted as slower, and one timed at a few more keeps GMRES.
+    #[test]
+    fn engine_costs_choose_the_solver() {
+        let eng = engine_from(WING_1980, "wing-1980");
+        let it = Iterative::default();
+        let p = C64::new(-0.1, 0.6);
+        let sb = p / eng.b();
+        let tab = eng.table_for(p, 1.0).unwrap();
+        let rows = eng.aic.unsteady_rows(sb, Factor::Table(&tab)).unwrap();
+        let w = eng.normalwash(sb);
+        assert_eq!(it.costs(), Costs::default());
+        assert!(it.solve(&eng.aic, sb, &rows, &w).is_some());
+        let c = it.costs();
+        assert!(c.c0_lu.is_some_and(|t| t > 0.0), "{c:?}");
+        assert!(c.iteration.is_none(), "timed before the inverse: {c:?}");
+        it.preconditioner(&eng.aic).unwrap().form_inverse();
+        assert!(it.solve(&eng.aic, sb, &rows, &w).is_some());
+        let c = it.costs();
+        let (m, t) = c.iteration.expect("iteration timed");
+        assert!(m == 1 && t > 0.0 && c.lu.is_none(), "{c:?}");
+        // an LU as fast as 2 iterations, then as fast as 2 more than the point took
+        let its = it.record().range.unwrap().1 .1;
+        assert!(its >= TIMED_MIN_ITERATIONS, "{its}");
+        it.note_lu(2.0 * t);
+        assert!(it.solve(&eng.aic, sb, &rows, &w).is_none());
+        let r = it.record();
+        assert!(r.solves == 2 && r.slower == 1 && r.fallbacks == 0, "{r:?}");
+        let more = Iterative::default();
+        more.lock_costs().iteration = Some((1, t));
+        more.lock_costs().lu = Some((its as f64 + 2.0) * t);
+        more.lock_record().range = it.record().range;
+        assert!(more.solve(&eng.aic, sb, &rows, &w).is_some());
+        assert_eq!(more.record().solves, 1);
+    }
+
     /// The budget model: GMRES only for large N and few right-hand sides.
     #[test]
     fn budget_grows_with_n_and_falls_with_modes() {
@@ -906,12 +1306,7 @@ mod tests {
     /// iterative solve switched off the LU is used.
     #[test]
     fn engine_solves_large_systems_iteratively() {
-        let text = r#"{"name": "wing-1980", "flow": {"mach": 0.5, "ref_length": 0.5},
-            "surfaces": [{"name": "wing", "kind": "wing", "segments": [{"root_le": [0, -2, 0],
-              "root_chord": 1, "tip_le": [0, 2, 0], "tip_chord": 1, "nchord": 30,
-              "nspan": 66}]}],
-            "modes": [{"name": "pitch", "kind": "pitch", "point": [0.25, 0, 0]}]}"#;
-        let eng = engine_from(text, "wing-1980");
+        let eng = engine_from(WING_1980, "wing-1980");
         assert_eq!(eng.aic.n, 1980);
         assert!(iteration_budget(1980, 1) >= GMRES_MIN_BUDGET);
         let p = C64::new(-0.1, 0.6);
@@ -921,9 +1316,12 @@ mod tests {
             r.solves == 1 && r.fallbacks == 0 && r.iterations > 0,
             "{r:?}"
         );
+        assert!(eng.solver_costs().lu.is_none());
         eng.set_iterative(false);
         let ql = eng.q_table(p, 1.0).unwrap();
         assert_eq!(eng.iterative_record().solves, 1);
+        let c = eng.solver_costs();
+        assert!(c.lu.is_some() && c.c0_lu.is_some(), "{c:?}");
         let d = (&qi - &ql).iter().map(|z| z.norm()).fold(0.0, f64::max);
         let s = ql.iter().map(|z| z.norm()).fold(0.0, f64::max);
         assert!(d < 1e-10 * s, "{:.2e}", d / s);

@@ -50,16 +50,16 @@ pub const GMRES_TOL: f64 = 1e-12;
 /// Most iterations ever taken before the fallback to the LU.
 pub const GMRES_MAX_ITER: usize = 50;
 
-/// Smallest budget (measured, `Costs::budget`) for which the iterative solve is used, and the
-/// least cap of a trial (`Costs::cap`): typical points need
+/// Iterations a point is taken to need while its mesh has no record (`Costs::choose`), and the
+/// least cap of a trial: typical points need
 /// 9-25 iterations (module doc), 44 at |p| = 2 on the bench wing; a solve that runs out costs
 /// the budget's iterations and then the LU, once per engine (`GafEngine` keeps to the LU from
 /// that |p| on).
 pub const GMRES_MIN_BUDGET: usize = 25;
 
 /// How many iterations cost as much as the complex LU, for N panels and m right-hand sides:
-/// the prior, used until the engine has timed its own solves (`Costs`). An iteration (C(s) x, the product with C_0^-1 and the orthogonalization) costs about
-/// N^2 (1.0 + 0.55 m) ns + 0.15 ms, the mixed LU about 0.027 N^3 + 35 N^2 ns (`splane bench`,
+/// the prior, used until the engine has timed its own solves (`Costs`). An iteration (C(s) x,
+/// the product with C_0^-1 and the orthogonalization) costs about N^2 (1.0 + 0.55 m) ns + 0.15 ms, the mixed LU about 0.027 N^3 + 35 N^2 ns (`splane bench`,
 /// N = 250-4000, m = 2, 5, 10, per iteration: m = 2 1.2-1.6, 1.8-2.2, 2.2-2.3 N^2 ns at
 /// N = 1000, 2000, 4000; m = 10 5.3-8.2; the LU 0.055-0.10 s, 0.28-0.43 s, 1.7-2.4 s). So the
 /// budget is 27 for N = 1000 and m = 2, 41 for N = 2000, 50 (the cap) for N = 4000; 22 for
@@ -77,7 +77,7 @@ pub fn iteration_budget(n: usize, m: usize) -> usize {
 /// two solvers' relative cost differs by a factor of two (2-core AMD EPYC with AVX-512,
 /// 2026-12-21: ten modes at N = 4000, 45 ms per iteration against the prior's 104, the LU
 /// 1.75 s against 2.29). Half of GMRES_MIN_BUDGET: where GMRES loses, each of a mesh's trial
-/// points (`Costs::cap`, the first three) costs at most about two LUs, once per mesh.
+/// points (`Costs::choose`, the first three) costs at most about two LUs, once per mesh.
 pub const GMRES_TRY_BUDGET: usize = 12;
 
 /// The complex mixed LU's time over that of C_0's real single-precision LU at the same N,
@@ -88,12 +88,13 @@ pub const LU_PER_C0_LU: f64 = 4.0;
 
 /// Fewest iterations of a solve whose time is taken as the iteration's (`Costs::note_gmres`):
 /// a solve's fixed costs (the final residual's product pass, the set-up) are spread over its
-/// iterations, about 1.5 times the iteration's own cost at the two iterations of p = 0.
+/// iterations; timed so, the two-iteration solve at p = 0 made GMRES look slower than the LU
+/// at every later point of a 2000-panel mesh with ten modes.
 pub const TIMED_MIN_ITERATIONS: usize = 8;
 
 /// What the solves of one mesh cost on this machine, measured as they run: the inputs of the
 /// measured budget (`Costs::budget`), which replaces the prior `iteration_budget` once GMRES
-/// has run. Fastest times seen (the others carry other load).
+/// has run with the inverse in place. Fastest times seen (the others carry other load).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Costs {
     /// Seconds of C_0's single-precision LU (the preconditioner's).
@@ -164,7 +165,7 @@ impl Costs {
     }
 
     /// Take in a timed GMRES solve of m right-hand sides: one with the inverse in place and of
-    /// TIMED_MIN_ITERATIONS or more (until then a mesh's solves are trials, `cap`).
+    /// TIMED_MIN_ITERATIONS or more (until then a mesh's solves are trials, `choose`).
     pub fn note_gmres(&mut self, m: usize, timing: &Timing) {
         if timing.iterations < TIMED_MIN_ITERATIONS {
             return;
@@ -306,10 +307,10 @@ pub struct Iterative {
 
 impl Iterative {
     /// X of C X = W (C row-major at s_bar) by GMRES, or None where the caller should use the
-    /// LU: the iteration cap (`Costs::cap`: measured costs, else the prior budget) rules it
-    /// out, GMRES ran out at a |s_bar| this small before, the counts so far extrapolate
-    /// beyond the cap (`expected_iterations`), C_0 has no preconditioner, or GMRES runs out
-    /// now. Every GMRES solve is timed into the costs.
+    /// LU: GMRES ran out at a |s_bar| this small before, `Costs::choose` picks the LU (from
+    /// the measured costs, else the prior budget, and the iterations the mesh's record
+    /// expects here, `expected_at`; the reason is counted in the record), C_0 has no
+    /// preconditioner, or GMRES runs out now. Every GMRES solve is timed into the costs.
     pub fn solve(
         &self,
         aic: &SteadyAic,

@@ -18,6 +18,7 @@ use faer::linalg::lu::partial_pivoting::{factor, inverse, solve};
 use faer::perm::PermRef;
 use faer::{get_global_parallelism, Mat, MatMut, MatRef};
 use rayon::prelude::*;
+use std::sync::Mutex;
 
 use super::linalg_pool;
 use crate::error::{input, Result};
@@ -71,6 +72,11 @@ impl<T: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send + Sync> Pa
             Default::default(),
         );
         PackedLu { lu, n, fwd, bwd }
+    }
+
+    /// The buffer holding the factors, for reuse.
+    pub fn into_buffer(self) -> Vec<T> {
+        self.lu
     }
 
     /// Overwrite `rhs` with op(A)^-1 rhs, op(A) = A^T if `transpose` else A.
@@ -156,7 +162,7 @@ where
 
 /// A double-precision working type and its single-precision partner.
 pub trait Mixed: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send + Sync {
-    type Low: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send + Sync;
+    type Low: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send + Sync + 'static;
     fn low(self) -> Self::Low;
     fn high(l: Self::Low) -> Self;
     /// |z|, by sqrt (not hypot: this runs N^2 times)
@@ -164,6 +170,30 @@ pub trait Mixed: faer::traits::ComplexField + bytemuck::Zeroable + Copy + Send +
     fn finite(self) -> bool;
     fn finite_low(l: Self::Low) -> bool;
     fn minus_one() -> Self;
+    /// The spare single-precision buffer of this type (`low_copy`, `refine`).
+    fn spare_low() -> &'static Mutex<Option<Vec<Self::Low>>>;
+}
+
+/// The last single-precision LU buffer of each type, for the next `refine`: a fresh 128 MB
+/// copy (complex, N = 4000) is faulted in page by page, about 0.1 s, every Q point solved by
+/// the LU and every steady solve (64 MB). One per type is kept (up to 128 + 64 MB at
+/// N = 4000; a point solved alongside allocates its own).
+static SPARE_F32: Mutex<Option<Vec<f32>>> = Mutex::new(None);
+static SPARE_C32: Mutex<Option<Vec<num_complex::Complex<f32>>>> = Mutex::new(None);
+
+/// Take the spare buffer of type T::Low if it holds exactly `len` entries (a buffer of
+/// another size is dropped).
+fn take_spare<T: Mixed>(len: usize) -> Option<Vec<T::Low>> {
+    let spare = T::spare_low()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .take()?;
+    (spare.len() == len).then_some(spare)
+}
+
+/// Keep `buf` as the spare of its type.
+fn keep_spare<T: Mixed>(buf: Vec<T::Low>) {
+    *T::spare_low().lock().unwrap_or_else(|e| e.into_inner()) = Some(buf);
 }
 
 impl Mixed for f64 {
@@ -185,6 +215,9 @@ impl Mixed for f64 {
     }
     fn minus_one() -> f64 {
         -1.0
+    }
+    fn spare_low() -> &'static Mutex<Option<Vec<f32>>> {
+        &SPARE_F32
     }
 }
 
@@ -208,6 +241,9 @@ impl Mixed for C64 {
     fn minus_one() -> C64 {
         C64::new(-1.0, 0.0)
     }
+    fn spare_low() -> &'static Mutex<Option<Vec<Self::Low>>> {
+        &SPARE_C32
+    }
 }
 
 /// Solve op(A) X = W, op(A) = A^T if `transpose` else A, A column-major (contiguous
@@ -224,6 +260,20 @@ pub fn refine<T: Mixed>(a: MatRef<T>, transpose: bool, w: &Mat<T>) -> Option<Mat
     // (callers skip N < MIXED_MIN_N; `refine` itself takes any N)
     let (a32, col_sums) = low_copy(a)?;
     let lu = PackedLu::factor_buffer(a32, n);
+    let x = refine_with(a, transpose, w, &lu, col_sums);
+    keep_spare::<T>(lu.into_buffer());
+    x
+}
+
+/// The refinement loop of `refine` with A's single-precision LU and column sums.
+fn refine_with<T: Mixed>(
+    a: MatRef<T>,
+    transpose: bool,
+    w: &Mat<T>,
+    lu: &PackedLu<T::Low>,
+    col_sums: Vec<f64>,
+) -> Option<Mat<T>> {
+    let n = a.nrows();
     // ||op(A)||_inf: the rows of A^T are the columns of A
     let norm = if transpose {
         col_sums.into_iter().fold(0.0, f64::max)
@@ -265,14 +315,16 @@ pub fn refine<T: Mixed>(a: MatRef<T>, transpose: bool, w: &Mat<T>) -> Option<Mat
 }
 
 /// The single-precision copy of A (column-major, contiguous, filled in parallel as in
-/// `par_copy`) and A's column sums of |a_ij|, in one pass over A; None when an entry is beyond
-/// single precision's range.
+/// `par_copy`, into the spare buffer when it has A's size: every entry is written) and A's
+/// column sums of |a_ij|, in one pass over A; None when an entry is beyond single precision's
+/// range.
 fn low_copy<T: Mixed>(a: MatRef<T>) -> Option<(Vec<T::Low>, Vec<f64>)> {
     let m = a.nrows();
     if m == 0 {
         return Some((vec![], vec![0.0; a.ncols()]));
     }
-    let mut low = bytemuck::zeroed_vec::<T::Low>(m * a.ncols());
+    let len = m * a.ncols();
+    let mut low = take_spare::<T>(len).unwrap_or_else(|| bytemuck::zeroed_vec::<T::Low>(len));
     let mut sums = vec![0.0; a.ncols()];
     let finite = low
         .par_chunks_mut(m)

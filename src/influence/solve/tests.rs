@@ -221,3 +221,26 @@ fn inverse_and_transpose() {
         }
     }
 }
+
+/// The spare single-precision buffer (`take_spare`): solves that reuse it, after one of
+/// another matrix of the same size and one of another size, give the first answer (every
+/// entry of the buffer is rewritten), and as accurately as the double-precision LU.
+#[test]
+fn spare_low_buffer_gives_fresh_results() {
+    let n = MIXED_MIN_N;
+    let a = aic_like(n);
+    let other = Mat::from_fn(n, n, |i, j| {
+        a[(i, j)] * C64::new(0.5, 1e-3 * (i + j) as f64)
+            + C64::new(if i == j { 1.0 } else { 0.0 }, 0.0)
+    });
+    let w = rhs(n, 2);
+    let first = solve_complex(a.clone(), &w).unwrap();
+    solve_complex(other, &w).unwrap();
+    let again = solve_complex(a.clone(), &w).unwrap();
+    assert!(rel(&again, &first) <= 1e-14, "{:.2e}", rel(&again, &first));
+    solve_complex(aic_like(n + 3), &rhs(n + 3, 1)).unwrap();
+    let after_resize = solve_complex(a.clone(), &w).unwrap();
+    assert!(rel(&after_resize, &first) <= 1e-14);
+    let exact = solve_complex_f64(a, &w).unwrap();
+    assert!(rel(&first, &exact) < 1e-12, "{:.2e}", rel(&first, &exact));
+}

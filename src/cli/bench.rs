@@ -197,7 +197,7 @@ pub fn run(args: &Args) -> Result<()> {
         let (t_gm, its) = median_time(k, || {
             Ok(pre
                 .as_ref()
-                .and_then(|pre| gmres_rows(&rows, np, &wc, pre, sb, GMRES_MAX_ITER))
+                .and_then(|pre| gmres_rows(&rows, np, &wc, pre, sb, GMRES_MAX_ITER).0)
                 .map(|(_, its)| its))
         })?;
         drop(rows);

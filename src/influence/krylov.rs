@@ -206,7 +206,7 @@ pub enum Why {
     Slower,
 }
 
-/// Where the time of one GMRES solve went (`gmres_rows_timed`).
+/// Where the time of one GMRES solve went (`gmres_rows`).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Timing {
     /// Iterations taken.
@@ -342,7 +342,7 @@ impl Iterative {
             }
         };
         let pre = self.preconditioner(aic)?;
-        let (out, timing) = gmres_rows_timed(rows, n, w, pre, sbar, cap);
+        let (out, timing) = gmres_rows(rows, n, w, pre, sbar, cap);
         {
             let mut c = self.lock_costs();
             c.c0_lu.get_or_insert(pre.lu_seconds);
@@ -918,21 +918,10 @@ impl Arnoldi {
 }
 
 /// Solve C X = W, C row-major (`SteadyAic::unsteady_rows` at `sbar`), by GMRES preconditioned
-/// with `pre` (module doc); the iteration count with the answer, or None when some column
-/// needs more than `max_iter` iterations or the final residual misses GMRES_TOL.
+/// with `pre` (module doc): the answer and its iteration count, or None when some column
+/// needs more than `max_iter` iterations or the final residual misses GMRES_TOL; and where the
+/// solve's time went (`Timing`, for `Costs`).
 pub fn gmres_rows(
-    rows: &[C64],
-    n: usize,
-    w: &Mat<C64>,
-    pre: &SteadyPreconditioner,
-    sbar: C64,
-    max_iter: usize,
-) -> Option<(Mat<C64>, usize)> {
-    gmres_rows_timed(rows, n, w, pre, sbar, max_iter).0
-}
-
-/// `gmres_rows` with where its time went (`Timing`, for `Costs`).
-pub fn gmres_rows_timed(
     rows: &[C64],
     n: usize,
     w: &Mat<C64>,
@@ -1091,7 +1080,9 @@ mod tests {
             let rows = eng.aic.unsteady_rows(sb, Factor::Direct).unwrap();
             let w = eng.normalwash(sb);
             let pre = SteadyPreconditioner::new(&eng.aic).unwrap();
-            let (x, its) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();
+            let (x, its) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER)
+                .0
+                .unwrap();
             let lu = solve_complex_rows(&rows, n, &w).unwrap();
             let d = rel(&x, &lu);
             assert!(d < 1e-10 && its <= 40, "{file}: {its} iterations, {d:.2e}");
@@ -1109,12 +1100,16 @@ mod tests {
         let mut w = eng.normalwash(sb);
         w.col_mut(1).fill(C64::new(0.0, 0.0));
         let pre = SteadyPreconditioner::new(&eng.aic).unwrap();
-        let (x, _) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();
+        let (x, _) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER)
+            .0
+            .unwrap();
         assert!(x.col(1).iter().all(|z| *z == C64::new(0.0, 0.0)));
         assert!(rel(&x, &solve_complex_rows(&rows, n, &w).unwrap()) < 1e-10);
-        assert!(gmres_rows(&rows, n, &w, &pre, sb, 2).is_none());
+        assert!(gmres_rows(&rows, n, &w, &pre, sb, 2).0.is_none());
         let other = SteadyPreconditioner::new(&engine("swept_wing.json", None).aic).unwrap();
-        assert!(gmres_rows(&rows, n, &w, &other, sb, GMRES_MAX_ITER).is_none());
+        assert!(gmres_rows(&rows, n, &w, &other, sb, GMRES_MAX_ITER)
+            .0
+            .is_none());
     }
 
     /// The preconditioner forms C_0^-1 at its third solve (INVERSE_AFTER = 2), and the
@@ -1132,7 +1127,9 @@ mod tests {
         let mut its = vec![];
         for k in 0..=INVERSE_AFTER {
             assert_eq!(pre.has_inverse(), k > INVERSE_AFTER, "solve {k}");
-            let (x, i) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER).unwrap();
+            let (x, i) = gmres_rows(&rows, n, &w, &pre, sb, GMRES_MAX_ITER)
+                .0
+                .unwrap();
             assert!(rel(&x, &lu) < 1e-10, "solve {k}: {:.1e}", rel(&x, &lu));
             its.push(i);
         }

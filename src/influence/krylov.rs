@@ -638,18 +638,24 @@ fn block_product(
                     &a[i + t0..i + t1]
                 });
                 // PAIR columns at a time: each row piece loaded once for both (an odd last
-                // column is paired with itself and counted once)
-                for j0 in (0..m).step_by(PAIR) {
-                    let cols: [usize; PAIR] = std::array::from_fn(|c| (j0 + c).min(m - 1));
-                    let uc = cols.map(|j| &u[j][t0..t1]);
-                    let vc = cols.map(|j| &v[j][t0..t1]);
-                    let sums = dots(kernel, &rows, &uc, &vc);
-                    for (c, per) in sums.iter().enumerate().take(m - j0) {
+                // column alone)
+                let mut add = |j0: usize, sums: &[Sums]| {
+                    for (c, per) in sums.iter().enumerate() {
                         for (r, (p, q)) in per.iter().enumerate().take(nr - g0) {
                             let k = 2 * ((g0 + r) * m + j0 + c);
                             acc[k].iter_mut().zip(p).for_each(|(a, b)| *a += b);
                             acc[k + 1].iter_mut().zip(q).for_each(|(a, b)| *a += b);
                         }
+                    }
+                };
+                for j0 in (0..m).step_by(PAIR) {
+                    if m - j0 >= PAIR {
+                        let uc: [&[f64]; PAIR] = std::array::from_fn(|c| &u[j0 + c][t0..t1]);
+                        let vc: [&[f64]; PAIR] = std::array::from_fn(|c| &v[j0 + c][t0..t1]);
+                        add(j0, &dots(kernel, &rows, &uc, &vc));
+                    } else {
+                        let (uc, vc) = ([&u[j0][t0..t1]], [&v[j0][t0..t1]]);
+                        add(j0, &dots(kernel, &rows, &uc, &vc));
                     }
                 }
             }
@@ -670,15 +676,15 @@ const PAIR: usize = 2;
 /// Lane sums of one column: per row of the group, (p, q).
 type Sums = [([f64; LANES], [f64; LANES]); GROUP];
 
-/// Per column c of the pair and row r of the group: p = sum_t a_rt u_ct and q = sum_t a_rt v_ct
-/// lane-wise (one tile of `block_product`; all slices of one length).
+/// Per column c of the P (PAIR or 1) and row r of the group: p = sum_t a_rt u_ct and q = sum_t
+/// a_rt v_ct lane-wise (one tile of `block_product`; all slices of one length).
 #[inline]
-fn dots(
+fn dots<const P: usize>(
     kernel: Kernel,
     a: &[&[f64]; GROUP],
-    u: &[&[f64]; PAIR],
-    v: &[&[f64]; PAIR],
-) -> [Sums; PAIR] {
+    u: &[&[f64]; P],
+    v: &[&[f64]; P],
+) -> [Sums; P] {
     assert!(a.iter().chain(u).chain(v).all(|x| x.len() == u[0].len()));
     match kernel {
         #[cfg(target_arch = "x86_64")]
@@ -693,9 +699,9 @@ fn dots(
     }
 }
 
-/// `dots` with AVX-512F intrinsics: the 4 GROUP accumulators of the pair (16 of the 32
-/// registers) are named vectors, so every row load feeds four multiply-adds and every column
-/// load GROUP. (A generic body over `[f64; LANES]` arrays, returned through memory, kept its
+/// `dots` with AVX-512F intrinsics: the 2 P GROUP accumulators (16 of the 32 registers for a
+/// pair) are named vectors, so every row load feeds 2 P multiply-adds and every column load
+/// GROUP. (A generic body over `[f64; LANES]` arrays, returned through memory, kept its
 /// accumulators there: a store after every multiply-add, half the speed.) The last len %
 /// LANES entries go into lanes 0.. (tiles start at multiples of LANES).
 ///
@@ -703,35 +709,39 @@ fn dots(
 /// The processor has AVX-512F, and every slice has the length of `u[0]`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn dots_avx512(a: &[&[f64]; GROUP], u: &[&[f64]; PAIR], v: &[&[f64]; PAIR]) -> [Sums; PAIR] {
+unsafe fn dots_avx512<const P: usize>(
+    a: &[&[f64]; GROUP],
+    u: &[&[f64]; P],
+    v: &[&[f64]; P],
+) -> [Sums; P] {
     use std::arch::x86_64::*;
     let len = u[0].len();
     let full = len - len % LANES;
-    // per row: (u_0, v_0, u_1, v_1) accumulators
-    let mut acc = [[_mm512_setzero_pd(); 2 * PAIR]; GROUP];
+    // per row and column: the u and v accumulators
+    let mut acc_u = [[_mm512_setzero_pd(); P]; GROUP];
+    let mut acc_v = [[_mm512_setzero_pd(); P]; GROUP];
     for o in (0..full).step_by(LANES) {
         // SAFETY: o + LANES <= len for every slice (the caller's contract)
         unsafe {
-            let cols: [__m512d; 2 * PAIR] = std::array::from_fn(|c| {
-                let x = if c % 2 == 0 { u[c / 2] } else { v[c / 2] };
-                _mm512_loadu_pd(x.as_ptr().add(o))
-            });
+            let cu: [__m512d; P] = std::array::from_fn(|c| _mm512_loadu_pd(u[c].as_ptr().add(o)));
+            let cv: [__m512d; P] = std::array::from_fn(|c| _mm512_loadu_pd(v[c].as_ptr().add(o)));
             for (r, row) in a.iter().enumerate() {
                 let at = _mm512_loadu_pd(row.as_ptr().add(o));
-                for c in 0..2 * PAIR {
-                    acc[r][c] = _mm512_fmadd_pd(at, cols[c], acc[r][c]);
+                for c in 0..P {
+                    acc_u[r][c] = _mm512_fmadd_pd(at, cu[c], acc_u[r][c]);
+                    acc_v[r][c] = _mm512_fmadd_pd(at, cv[c], acc_v[r][c]);
                 }
             }
         }
     }
-    // stored by constant-bound loops (unrolled, so `acc` stays in registers above)
-    let mut out = [[([0.0; LANES], [0.0; LANES]); GROUP]; PAIR];
+    // stored by constant-bound loops (unrolled, so the accumulators stay in registers above)
+    let mut out = [[([0.0; LANES], [0.0; LANES]); GROUP]; P];
     for r in 0..GROUP {
-        for c in 0..PAIR {
+        for c in 0..P {
             // SAFETY: each target holds LANES f64
             unsafe {
-                _mm512_storeu_pd(out[c][r].0.as_mut_ptr(), acc[r][2 * c]);
-                _mm512_storeu_pd(out[c][r].1.as_mut_ptr(), acc[r][2 * c + 1]);
+                _mm512_storeu_pd(out[c][r].0.as_mut_ptr(), acc_u[r][c]);
+                _mm512_storeu_pd(out[c][r].1.as_mut_ptr(), acc_v[r][c]);
             }
         }
     }

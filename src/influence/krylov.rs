@@ -211,11 +211,8 @@ pub enum Why {
 pub struct Timing {
     /// Iterations taken.
     pub iterations: usize,
-    /// The whole solve, the products C(s) x (with the final residual's), the preconditioner
-    /// M^-1, and the forming of C_0^-1 where this solve formed it (seconds).
+    /// The whole solve, and the forming of C_0^-1 where this solve formed it (seconds).
     pub seconds: f64,
-    pub product: f64,
-    pub apply: f64,
     pub inverse: f64,
     /// Whether M^-1 used the explicit inverse.
     pub with_inverse: bool,
@@ -970,12 +967,8 @@ pub fn gmres_rows(
             .iter()
             .map(|&j| arn[j].basis.last().unwrap().clone())
             .collect();
-        let t = std::time::Instant::now();
         let z = pre.apply(&phases, &v);
-        timing.apply += since(t);
-        let t = std::time::Instant::now();
         let az = rows_times(rows, n, &z);
-        timing.product += since(t);
         let mut picked: Vec<&mut Arnoldi> = arn.iter_mut().filter(|a| !a.done).collect();
         picked
             .par_iter_mut()
@@ -984,9 +977,7 @@ pub fn gmres_rows(
     }
     // X = Z y, and the explicit residual check
     let x: Vec<Vec<C64>> = arn.iter().map(|a| a.combination()).collect();
-    let t = std::time::Instant::now();
     let cx = rows_times(rows, n, &x);
-    timing.product += since(t);
     let ok = cols.iter().zip(&cx).all(|(wj, cj)| {
         let r: f64 = wj
             .iter()
@@ -1245,8 +1236,6 @@ mod tests {
         let t = Timing {
             iterations: 4,
             seconds: 3.0,
-            product: 0.5,
-            apply: 0.5,
             inverse: 1.0,
             with_inverse: true,
         };

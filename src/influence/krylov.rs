@@ -115,7 +115,7 @@ impl Costs {
     /// How many iterations with m right-hand sides cost one LU, from measured times (None
     /// until both are known for this m).
     pub fn budget(&self, m: usize) -> Option<usize> {
-        let (_, t) = self.iteration.filter(|&(mi, _)| mi == m)?;
+        let t = self.iteration_for(m)?;
         let lu = self.lu_seconds()?;
         Some(((lu / t).floor() as usize).min(GMRES_MAX_ITER))
     }
@@ -157,6 +157,11 @@ impl Costs {
         self.lu.is_none() && self.budget(m).is_some_and(|b| (b as f64) < 2.0 * need)
     }
 
+    /// Seconds per iteration measured with m right-hand sides.
+    fn iteration_for(&self, m: usize) -> Option<f64> {
+        self.iteration.filter(|&(mi, _)| mi == m).map(|(_, t)| t)
+    }
+
     fn keep_fastest(old: Option<f64>, t: f64) -> Option<f64> {
         if !(t.is_finite() && t > 0.0) {
             return old;
@@ -173,8 +178,7 @@ impl Costs {
         let Some(t) = timing.iteration_seconds() else {
             return;
         };
-        let old = self.iteration.filter(|&(mi, _)| mi == m).map(|(_, t)| t);
-        self.iteration = Costs::keep_fastest(old, t).map(|t| (m, t));
+        self.iteration = Costs::keep_fastest(self.iteration_for(m), t).map(|t| (m, t));
     }
 
     /// Take in a timed LU solve.

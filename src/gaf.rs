@@ -11,6 +11,7 @@ pub use gust::GustField;
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{input, numerical, Result};
+use crate::influence::krylov::Recycle;
 use crate::C64;
 
 /// Anything that gives Q(p) for a mode set: the panel method, a rational fit, a test function.
@@ -53,6 +54,8 @@ pub struct GafEngine {
     pub allow_large_p: bool,
     /// Tables built so far and the seconds their builds took (`table_record`).
     built: std::sync::Mutex<(usize, f64)>,
+    /// Wall seconds of the points' C(s) assemblies and of their solves (`point_record`).
+    points_time: std::sync::Mutex<(f64, f64)>,
 }
 
 /// C(s) buffers `GafEngine` keeps between points: one per point solved at the same time
@@ -109,6 +112,7 @@ impl GafEngine {
             spare: std::sync::Mutex::new(vec![]),
             allow_large_p: false,
             built: std::sync::Mutex::new((0, 0.0)),
+            points_time: std::sync::Mutex::new((0.0, 0.0)),
         })
     }
 
@@ -283,6 +287,7 @@ impl GafEngine {
         p: C64,
         rows: &[C64],
         gust: Option<&GustField>,
+        rec: Option<&mut Recycle>,
     ) -> Result<(DMatrix<C64>, Option<DVector<C64>>)> {
         let m = &self.modes;
         let (np, nm) = (m.h_ctrl.nrows(), m.h_ctrl.ncols());
@@ -292,7 +297,7 @@ impl GafEngine {
             let wg = g.normalwash(&self.mesh, sb);
             w = faer::Mat::from_fn(np, nm + 1, |i, j| if j < nm { w[(i, j)] } else { wg[i] });
         }
-        let x = self.solve(sb, rows, &w)?;
+        let x = self.solve(sb, rows, &w, rec)?;
         // Q = H_load^T diag(A) dCp, dCp = 2 P/U (the gust column in column nm of x)
         let nc = w.ncols();
         let mut q = DMatrix::zeros(nm, nc);
@@ -311,15 +316,29 @@ impl GafEngine {
         Ok((q.columns(0, nm).into_owned(), qg))
     }
 
-    /// Solve C(s) X = W (C row-major at s_bar): by preconditioned GMRES where the rule of
-    /// `influence::krylov::choose` (N, the modes, |p|) or the user's `--solver` takes it and it
-    /// converges, else by the LU.
-    fn solve(&self, sbar: C64, rows: &[C64], w: &faer::Mat<C64>) -> Result<faer::Mat<C64>> {
+    /// Solve C(s) X = W (C row-major at s_bar): by the preconditioned iteration where the
+    /// rule of `influence::krylov::choose` (N, the modes, |p|) or the user's `--solver` takes
+    /// it and it converges, else by the LU. `rec`: the sequence the point belongs to
+    /// (`q_points`), which seeds the iteration and keeps the answer.
+    fn solve(
+        &self,
+        sbar: C64,
+        rows: &[C64],
+        w: &faer::Mat<C64>,
+        mut rec: Option<&mut Recycle>,
+    ) -> Result<faer::Mat<C64>> {
         let p_abs = sbar.norm() * self.b();
-        if let Some(x) = self.iterative.solve(&self.aic, sbar, p_abs, rows, w) {
+        if let Some(x) = self
+            .iterative
+            .solve(&self.aic, sbar, p_abs, rows, w, rec.as_deref_mut())
+        {
             return Ok(x);
         }
-        crate::linalg::solve_complex_rows(rows, w.nrows(), w)
+        let x = crate::linalg::solve_complex_rows(rows, w.nrows(), w)?;
+        if let Some(r) = rec {
+            r.keep(sbar, &x, None);
+        }
+        Ok(x)
     }
 
     /// GMRES's preconditioner, built on first use (None if C_0 has no single-precision
@@ -339,6 +358,12 @@ impl GafEngine {
         *self.built.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// Wall seconds of the points' C(s) assemblies and of their solves so far (for the time
+    /// summary of `splane gaf`; nothing is chosen from it).
+    pub fn point_record(&self) -> (f64, f64) {
+        *self.points_time.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
     /// What served the points so far (`krylov::Record`).
     pub fn iterative_record(&self) -> crate::influence::krylov::Record {
         self.iterative.record()
@@ -347,10 +372,28 @@ impl GafEngine {
     /// Q(p) (and Q_g(p) of `gust`) from C(s) assembled with `f`, in a buffer of an earlier
     /// point when one is spare.
     fn q_with(&self, p: C64, f: crate::influence::Factor, gust: Option<&GustField>) -> QPair {
+        self.q_in(p, f, gust, None)
+    }
+
+    /// `q_with` as a point of the sequence `rec` (`q_points`).
+    fn q_in(
+        &self,
+        p: C64,
+        f: crate::influence::Factor,
+        gust: Option<&GustField>,
+        rec: Option<&mut Recycle>,
+    ) -> QPair {
         let spare = || self.spare.lock().unwrap_or_else(|e| e.into_inner());
         let buf = spare().pop().unwrap_or_default();
+        let t0 = std::time::Instant::now();
         let rows = self.aic.unsteady_rows_in(p / self.b(), f, buf)?;
-        let q = self.q_from_rows(p, &rows, gust);
+        let t1 = std::time::Instant::now();
+        let q = self.q_from_rows(p, &rows, gust, rec);
+        {
+            let mut t = self.points_time.lock().unwrap_or_else(|e| e.into_inner());
+            t.0 += (t1 - t0).as_secs_f64();
+            t.1 += t1.elapsed().as_secs_f64();
+        }
         let mut kept = spare();
         if kept.len() < SPARE_BUFFERS {
             kept.push(rows);
@@ -529,6 +572,11 @@ impl GafEngine {
 
     /// `q_fan` with the gust column Q_g(p) of `gust` (one more right-hand side).
     pub fn q_fan_with(&self, p: C64, gust: Option<&GustField>) -> QPair {
+        self.q_fan_in(p, gust, None)
+    }
+
+    /// `q_fan_with` as a point of the sequence `rec` (`q_points`).
+    fn q_fan_in(&self, p: C64, gust: Option<&GustField>, rec: Option<&mut Recycle>) -> QPair {
         self.check_point(p)?;
         if p == C64::new(0.0, 0.0) {
             return self.q_with(p, crate::influence::Factor::Direct, gust);
@@ -555,7 +603,7 @@ impl GafEngine {
             .iter()
             .map(|&k| C64::from_polar(a, k as f64 * h))
             .collect();
-        self.q_with(
+        self.q_in(
             p,
             crate::influence::Factor::Fan {
                 tables: &tabs,
@@ -563,6 +611,7 @@ impl GafEngine {
                 sbar: &sb,
             },
             gust,
+            rec,
         )
     }
 }
@@ -665,9 +714,12 @@ impl GafEngine {
     /// evaluations (`table_pays`) takes that table. The points of the other rays (scattered
     /// points of a root-locus or fit grid) share the fan of `q_fan` when its tables (the
     /// distinct nodes of their stencils, all at the size of the largest of their |p|) cost
-    /// less than their direct evaluations, else go directly, as p = 0 does. The ray tables are
-    /// built before the fan's, every table at a size fixed by the point set, so that each
-    /// answer depends only on the points given, not on their order.
+    /// less than their direct evaluations, else go directly, as p = 0 does; a ray of several
+    /// points whose stencil needs only the fan's nodes joins the fan. The ray tables are built
+    /// before the fan's, every table at a size fixed by the point set, and the points are
+    /// solved as one sequence in an order fixed by their values (`solve_order`), each seeded
+    /// by the ones before (`krylov::Recycle`), so that each answer depends only on the set of
+    /// points given, not on their order.
     pub fn q_points(&self, points: &[C64]) -> Result<Vec<DMatrix<C64>>> {
         Ok(self
             .q_points_with(points, None)?
@@ -683,6 +735,16 @@ impl GafEngine {
         points: &[C64],
         gust: Option<&GustField>,
     ) -> Result<Vec<QWithGust>> {
+        self.q_points_each(points, gust, || {})
+    }
+
+    /// `q_points_with`, calling `done` after each point (a progress bar).
+    pub fn q_points_each(
+        &self,
+        points: &[C64],
+        gust: Option<&GustField>,
+        done: impl Fn(),
+    ) -> Result<Vec<QWithGust>> {
         for &p in points {
             self.check_point(p)?;
         }
@@ -691,20 +753,20 @@ impl GafEngine {
             self.reserve_fan(smax);
         }
         let mut out: Vec<Option<QWithGust>> = vec![None; points.len()];
-        // the ray tables and the direct points first, then the fan
-        for pass in [false, true] {
-            for (k, (&p, path)) in points.iter().zip(&plan.paths).enumerate() {
-                let q = match (pass, path) {
-                    (false, PointPath::Ray(phi, smax)) => {
-                        let t = self.table_at(*phi, *smax)?;
-                        self.q_with(p, crate::influence::Factor::Table(&t), gust)?
-                    }
-                    (false, PointPath::Direct) => self.q_direct_with(p, gust)?,
-                    (true, PointPath::Fan) => self.q_fan_with(p, gust)?,
-                    _ => continue,
-                };
-                out[k] = Some(q);
-            }
+        let mut rec = Recycle::default();
+        for k in solve_order(points, &plan.paths) {
+            let p = points[k];
+            let q = match plan.paths[k] {
+                PointPath::Ray(phi, smax) => {
+                    let t = self.table_at(phi, smax)?;
+                    let f = crate::influence::Factor::Table(&t);
+                    self.q_in(p, f, gust, Some(&mut rec))?
+                }
+                PointPath::Direct => self.q_direct_with(p, gust)?,
+                PointPath::Fan => self.q_fan_in(p, gust, Some(&mut rec))?,
+            };
+            out[k] = Some(q);
+            done();
         }
         Ok(out
             .into_iter()
@@ -718,7 +780,8 @@ impl GafEngine {
     /// `kernel_pairs` per point): its own table or direct evaluation. Points alone on their ray
     /// (a scattered root-locus or fit grid) may instead share the fan: it takes them all when
     /// its tables, the distinct nodes of their stencils at the size of the largest of their
-    /// |p|, cost fewer evaluations than those points' own options together.
+    /// |p|, cost fewer evaluations than those points' own options together, and with them the
+    /// rays whose stencils need no other node.
     fn plan_points(&self, points: &[C64]) -> PointPlan {
         let mut groups: Vec<(f64, f64, usize)> = vec![];
         for p in points.iter().filter(|p| p.norm() > 0.0) {
@@ -760,11 +823,6 @@ impl GafEngine {
                 fan_size: None,
             };
         }
-        let smax = alone
-            .iter()
-            .map(|&k| points[k].norm())
-            .fold(FAN_MIN_P, f64::max)
-            / self.b();
         let mut nodes: Vec<i64> = alone
             .iter()
             .filter_map(|&k| self.fan_stencil(points[k].arg()))
@@ -772,11 +830,33 @@ impl GafEngine {
             .collect();
         nodes.sort_unstable();
         nodes.dedup();
+        // rays of several points whose stencils need only those nodes join the fan: their own
+        // tables would be built besides the fan's for nothing (points that share a ray only
+        // to the digits they were given, say)
+        let joins = |g: &(f64, f64, usize)| {
+            g.2 > 1
+                && self
+                    .fan_stencil(g.0)
+                    .is_some_and(|(ks, _)| ks.iter().all(|k| nodes.binary_search(k).is_ok()))
+        };
+        let joining: Vec<&(f64, f64, usize)> = groups.iter().filter(|g| joins(g)).collect();
+        let cost_now = cost_now + joining.iter().map(|g| own(g).1).sum::<f64>();
+        let smax = alone
+            .iter()
+            .map(|&k| points[k].norm())
+            .chain(joining.iter().map(|g| g.1))
+            .fold(FAN_MIN_P, f64::max)
+            / self.b();
         let pays =
             self.fan_affordable(smax) && self.table_nodes(smax) * (nodes.len() as f64) < cost_now;
         if pays {
             for &k in &alone {
                 paths[k] = PointPath::Fan;
+            }
+            for (k, p) in points.iter().enumerate() {
+                if ray(p).is_some_and(joins) {
+                    paths[k] = PointPath::Fan;
+                }
             }
         }
         PointPlan {
@@ -826,6 +906,53 @@ enum PointPath {
     Fan,
     /// The direct kernel.
     Direct,
+}
+
+/// The order in which `q_points` solves its points, a function of their values and paths
+/// only: the points on ray tables ray by ray (by arg p), each ray by |p|, and the direct points
+/// by |p|, so that every ray table is built at its planned size before the fan's; then the
+/// fan's points as a chain, each the nearest of the rest to the point before (the first
+/// nearest to the last point solved). Consecutive points are near each other, so that each
+/// solve is seeded and deflated by its neighbours (`krylov::Recycle`).
+fn solve_order(points: &[C64], paths: &[PointPath]) -> Vec<usize> {
+    let key = |k: &usize| {
+        let p = points[*k];
+        match paths[*k] {
+            PointPath::Ray(phi, _) => (0, phi, p.norm()),
+            PointPath::Direct => (1, p.norm(), p.arg()),
+            PointPath::Fan => (2, p.norm(), p.arg()),
+        }
+    };
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|a, b| {
+        let (ka, kb) = (key(a), key(b));
+        ka.0.cmp(&kb.0)
+            .then(ka.1.total_cmp(&kb.1))
+            .then(ka.2.total_cmp(&kb.2))
+            .then(a.cmp(b))
+    });
+    let first_fan = order
+        .iter()
+        .position(|&k| paths[k] == PointPath::Fan)
+        .unwrap_or(order.len());
+    let mut rest = order.split_off(first_fan);
+    while !rest.is_empty() {
+        let at = order.last().map(|&k| points[k]);
+        let next = match at {
+            // the nearest; equal distances in the sorted order
+            Some(a) => (0..rest.len())
+                .min_by(|&i, &j| {
+                    (points[rest[i]] - a)
+                        .norm()
+                        .total_cmp(&(points[rest[j]] - a).norm())
+                        .then(i.cmp(&j))
+                })
+                .unwrap_or(0),
+            None => 0,
+        };
+        order.push(rest.remove(next));
+    }
+    order
 }
 
 /// The paths of the points of one `q_points` call.

@@ -247,9 +247,16 @@ impl SteadyAic {
     pub fn unsteady_rows_in(&self, sbar: C64, factor: Factor, buf: Vec<C64>) -> Result<Vec<C64>> {
         let n = self.n;
         let zero = C64::new(0.0, 0.0);
+        let (x0, x1, ximax) = self.pair_ranges();
+        // the strip-block path writes every entry with its first image group (`strip_rows`),
+        // so a used buffer need not be zeroed first (a pass over 16 N^2 bytes)
+        let strip_path =
+            sbar != zero && !self.strips.is_empty() && factor.covers((x0, x1), ximax, sbar);
         let mut rows = if buf.len() == n * n && n > 0 {
             let mut buf = buf;
-            buf.par_chunks_mut(n).for_each(|r| r.fill(zero));
+            if !strip_path {
+                buf.par_chunks_mut(n).for_each(|r| r.fill(zero));
+            }
             buf
         } else {
             vec![zero; n * n]
@@ -263,7 +270,6 @@ impl SteadyAic {
             return Ok(rows);
         }
         // every pair inside the table(s): interpolate without per-pair checks
-        let (x0, x1, ximax) = self.pair_ranges();
         if factor.covers((x0, x1), ximax, sbar) {
             let a = factor.moduli(sbar);
             if self.strips.is_empty() {
@@ -320,15 +326,17 @@ impl SteadyAic {
 
     /// The rows of receiver strip `sa` (`chunk`, row-major), after `Factor::covers`: the pairs
     /// of two strips that share xi go through `Factor::at_strip` as one block, others pair by
-    /// pair through `Factor::at`.
+    /// pair through `Factor::at`. The first image group's terms overwrite the entries (the
+    /// strips cover every column), the others' add to them.
     fn strip_rows(&self, sa: usize, chunk: &mut [C64], factor: &Factor, a: &[f64]) {
         let n = self.n;
         let ra = self.strips[sa].clone();
         let (mut xs, mut vals, mut tmp) = (Vec::new(), Vec::new(), Vec::new());
-        for g in &self.groups {
+        for (gi, g) in self.groups.iter().enumerate() {
+            let assign = gi == 0;
             for (sb, rb) in self.strips.iter().enumerate() {
                 if !(self.ctrl_uniform[sa] && g.uniform[sb]) {
-                    self.block_by_pairs(g, ra.clone(), rb.clone(), chunk, factor, a);
+                    self.block_by_pairs(g, ra.clone(), rb.clone(), chunk, factor, a, assign);
                     continue;
                 }
                 let (_, xi, dy, dz) = separation(self.ctrl[ra.start], g.load[rb.start]);
@@ -365,6 +373,7 @@ impl SteadyAic {
                     let m1 = (!g.m1.is_empty()).then(|| &g.m1[i * n + rb.start..i * n + rb.end]);
                     let gm = g.sign * refined::dxi_deta(xi, dy, dz, g.dir[sb]);
                     let terms = RowTerms {
+                        assign,
                         kb,
                         reversed,
                         c0,
@@ -381,7 +390,9 @@ impl SteadyAic {
     }
 
     /// The block of receiver strip `ra` (rows `chunk`) and source strip `rb` of group `g`,
-    /// pair by pair (strips whose points do not share (y, z)).
+    /// pair by pair (strips whose points do not share (y, z)), overwriting the entries if
+    /// `assign`, else adding to them.
+    #[allow(clippy::too_many_arguments)]
     fn block_by_pairs(
         &self,
         g: &ImageGroup,
@@ -390,6 +401,7 @@ impl SteadyAic {
         chunk: &mut [C64],
         factor: &Factor,
         a: &[f64],
+        assign: bool,
     ) {
         let n = self.n;
         for (ii, i) in ra.enumerate() {
@@ -398,9 +410,10 @@ impl SteadyAic {
             for j in rb.clone() {
                 let (x, xi, dy, dz) = separation(self.ctrl[i], g.load[j]);
                 let kb = factor.at(a, x, xi);
-                row[j] += (pair_term(kb, xi, dy, dz, self.normal[i], c0[j], cp0[j])
+                let t = (pair_term(kb, xi, dy, dz, self.normal[i], c0[j], cp0[j])
                     + self.moment_term(g, i, j, kb, xi, dy, dz))
                     * g.sign;
+                row[j] = if assign { t } else { row[j] + t };
             }
         }
     }
@@ -463,8 +476,9 @@ fn pair_ranges(
 
 /// One receiver's pairs with a source strip that shares xi (Cho & Williams 1993, Eq. 5):
 /// row_j += sign (Kbar_j C_0,j + (n . xi_hat) dKbar_j/dxi C_p0,j), Kbar_j = kb[j] or, reversed,
-/// kb[len - 1 - j].
+/// kb[len - 1 - j]; with `assign`, row_j = the same terms.
 struct RowTerms<'a> {
+    assign: bool,
     kb: &'a [KbarValue],
     reversed: bool,
     c0: &'a [f64],
@@ -483,19 +497,31 @@ impl RowTerms<'_> {
         #[cfg(target_arch = "x86_64")]
         if crate::simd::avx2_fma() {
             // SAFETY: the processor has the features the function is compiled for
-            return unsafe { self.add_to_avx2(row) };
+            return unsafe {
+                if self.assign {
+                    self.add_to_avx2::<true>(row)
+                } else {
+                    self.add_to_avx2::<false>(row)
+                }
+            };
         }
-        self.add_to_body(row)
+        if self.assign {
+            self.add_to_body::<true>(row)
+        } else {
+            self.add_to_body::<false>(row)
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn add_to_avx2(&self, row: &mut [C64]) {
-        self.add_to_body(row)
+    fn add_to_avx2<const ASSIGN: bool>(&self, row: &mut [C64]) {
+        self.add_to_body::<ASSIGN>(row)
     }
 
     #[inline(always)]
-    fn add_to_body(&self, row: &mut [C64]) {
+    fn add_to_body<const ASSIGN: bool>(&self, row: &mut [C64]) {
+        // r = t (the first image group) or r += t
+        let put = |r: &mut C64, t: C64| *r = if ASSIGN { t } else { *r + t };
         let (s, d) = (self.sign, self.sign * self.nx);
         if let Some(m1) = self.m1 {
             if self.gm != 0.0 || d != 0.0 {
@@ -503,11 +529,11 @@ impl RowTerms<'_> {
                 let pairs = row.iter_mut().zip(self.c0).zip(self.cp0).zip(m1);
                 if self.reversed {
                     for ((((r, &c), &cp), &m), kb) in pairs.zip(self.kb.iter().rev()) {
-                        *r += kb.k * (c * s) + kb.dk_dxi * (d * cp + gm * m);
+                        put(r, kb.k * (c * s) + kb.dk_dxi * (d * cp + gm * m));
                     }
                 } else {
                     for ((((r, &c), &cp), &m), kb) in pairs.zip(self.kb) {
-                        *r += kb.k * (c * s) + kb.dk_dxi * (d * cp + gm * m);
+                        put(r, kb.k * (c * s) + kb.dk_dxi * (d * cp + gm * m));
                     }
                 }
                 return;
@@ -524,15 +550,15 @@ impl RowTerms<'_> {
                 }]
             };
             for (j, ((r, &c), _)) in pairs.enumerate() {
-                *r += kb(j).k * (c * s);
+                put(r, kb(j).k * (c * s));
             }
         } else if self.reversed {
             for (((r, &c), &cp), kb) in pairs.zip(self.kb.iter().rev()) {
-                *r += kb.k * (c * s) + kb.dk_dxi * (d * cp);
+                put(r, kb.k * (c * s) + kb.dk_dxi * (d * cp));
             }
         } else {
             for (((r, &c), &cp), kb) in pairs.zip(self.kb) {
-                *r += kb.k * (c * s) + kb.dk_dxi * (d * cp);
+                put(r, kb.k * (c * s) + kb.dk_dxi * (d * cp));
             }
         }
     }

@@ -176,20 +176,23 @@ fn isolated_points_take_the_table_path() {
 
 /// Scattered off-axis points, each alone on its ray, share the fan of ray tables when its
 /// tables cost less than one table per point (ten points over 3 degrees of arg p at |p| = 0.6:
-/// six fan tables instead of ten): each equals the direct kernel to 1e-5 of max |Q| (the
-/// tables' and the arg interpolation's error, above 1e-9), and the points given in reverse
-/// order give the same bits.
+/// six fan tables instead of ten), and so do the two points of a ray whose stencil needs only
+/// those six tables (arg p = 101.3 degrees: its own table would be a seventh): each equals the
+/// direct kernel to 1e-5 of max |Q| (the tables' and the arg interpolation's error, above
+/// 1e-9), and the points given in reverse order give the same bits.
 #[test]
 fn scattered_points_share_the_fan() {
     let dir = scratch("fan");
     let case = dir.join("wing.json");
     std::fs::write(&case, WING_400).unwrap();
-    let pts: Vec<String> = (0..10)
+    let mut pts: Vec<String> = (0..10)
         .map(|k| {
             let p = splane::C64::from_polar(0.6, (100.1 + 0.33 * k as f64).to_radians());
             format!("{:.6},{:.6}", p.re, p.im)
         })
         .collect();
+    pts.push("-0.06,0.3".into());
+    pts.push("-0.12,0.6".into());
     let run = |name: &str, pts: &[&String], extra: &[&str]| {
         let out = dir.join(name);
         let mut args = vec![case.to_str().unwrap(), "--out", out.to_str().unwrap()];
@@ -202,7 +205,7 @@ fn scattered_points_share_the_fan() {
     };
     let forward: Vec<&String> = pts.iter().collect();
     let (stdout, fan) = run("fan.json", &forward, &[]);
-    assert!(stdout.contains("10 by the fan of ray tables"), "{stdout}");
+    assert!(stdout.contains("12 by the fan of ray tables"), "{stdout}");
     assert!(stdout.contains("6 Kbar tables"), "{stdout}");
     let backward: Vec<&String> = pts.iter().rev().collect();
     let (_, rev) = run("rev.json", &backward, &[]);
@@ -213,8 +216,8 @@ fn scattered_points_share_the_fan() {
             "point {k} depends on the order"
         );
     }
-    let (_, direct) = run("direct.json", &[&pts[0], &pts[9]], &["--direct"]);
-    for (k, j) in [(0, 0), (9, 1)] {
+    let (_, direct) = run("direct.json", &[&pts[0], &pts[9], &pts[11]], &["--direct"]);
+    for (k, j) in [(0, 0), (9, 1), (11, 2)] {
         let (a, b) = (fan.points[k].matrix(), direct.points[j].matrix());
         let d = (&a - &b).iter().map(|z| z.norm()).fold(0.0, f64::max);
         let e = d / b.iter().map(|z| z.norm()).fold(0.0, f64::max);

@@ -228,3 +228,34 @@ fn lag_roots_are_optimised_unless_fixed() {
     ]);
     assert_eq!(c, 2, "{err}");
 }
+
+/// The same gaf.json gives the same fit.json byte for byte on every run, for both methods:
+/// the file holds no wall-clock time (the CLI prints it).
+#[test]
+fn fit_file_is_byte_identical_run_to_run() {
+    let gaf = tmp("gaf_twice.json");
+    write_gaf(&gaf);
+    for method in ["roger", "minimum-state"] {
+        let text = |k: usize| {
+            let out = tmp(&format!("fit_twice_{method}_{k}.json"));
+            let args = [
+                "fit",
+                gaf.to_str().unwrap(),
+                "--method",
+                method,
+                "--lags",
+                "3",
+            ];
+            let (c, stdout, err) = run(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
+            assert_eq!(c, 0, "{stdout}\n{err}");
+            assert!(
+                stdout.contains(" time "),
+                "the CLI still reports the time: {stdout}"
+            );
+            std::fs::read(&out).unwrap()
+        };
+        let (a, b) = (text(1), text(2));
+        assert!(a == b, "{method}: two runs gave different fit.json");
+        assert!(!String::from_utf8_lossy(&a).contains("time_s"));
+    }
+}

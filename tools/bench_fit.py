@@ -13,6 +13,7 @@ Usage: python tools/bench_fit.py [--cases modes/ueda_ar3.json,modes/binary_wing.
 """
 import argparse
 import json
+import re
 import os
 import subprocess
 import sys
@@ -43,7 +44,13 @@ def held_errors(fit_json):
     for pt in f["points"]:
         if pt["set"] == "holdout":
             err[(round(pt["p"][0], 6), round(pt["p"][1], 6))] = max(max(r) for r in pt["error"])
-    return [err[(round(a, 6), round(b, 6))] for a, b in HELD], f.get("time_s", float("nan"))
+    return [err[(round(a, 6), round(b, 6))] for a, b in HELD]
+
+
+def fit_time(stdout):
+    """The fit's wall seconds as `splane fit` prints them (fit.json holds no timings)."""
+    m = re.search(r"^\s*time ([0-9.]+) s", stdout, re.M)
+    return float(m.group(1)) if m else float("nan")
 
 
 def main():
@@ -64,9 +71,9 @@ def main():
             hold = sum([["--holdout", f"{re},{im}"] for re, im in HELD], [])
             for method, lags, extra in FITS:
                 out = os.path.join(tmp, "fit.json")
-                run([a.splane, "fit", gaf, "--method", method, "--lags", str(lags), *hold,
-                     *extra, "--out", out])
-                e, t = held_errors(out)
+                log = run([a.splane, "fit", gaf, "--method", method, "--lags", str(lags),
+                           *hold, *extra, "--out", out])
+                e, t = held_errors(out), fit_time(log)
                 roots = "geometric" if extra else "optimised"
                 name = os.path.splitext(os.path.basename(case))[0]
                 print(f"{name:<14} | {method:<13} | {lags:>4} | {roots:<9} | "

@@ -6,7 +6,7 @@ use splane::error::{input, Result};
 use splane::gaf::GafEngine;
 use splane::geometry::{Case, Mesh};
 use splane::influence::krylov::{
-    gmres_rows, iteration_budget, SteadyPreconditioner, GMRES_MAX_ITER,
+    block_rows, iteration_budget, SteadyPreconditioner, GMRES_MAX_ITER,
 };
 use splane::influence::{Factor, SteadyAic, UnsteadyRule};
 use splane::linalg::{solve_complex_rows, solve_complex_rows_f64, solve_real_rows_f64};
@@ -222,8 +222,8 @@ pub fn run(args: &Args) -> Result<()> {
         let (t_gm, its) = median_time(k, || {
             Ok(pre
                 .as_ref()
-                .map(|pre| gmres_rows(&rows, np, &wc, pre, sb, GMRES_MAX_ITER))
-                .and_then(|(x, its)| x.map(|_| its)))
+                .map(|pre| block_rows(&rows, np, &wc, pre, sb, GMRES_MAX_ITER, &[], None))
+                .and_then(|s| s.x.map(|_| s.passes)))
         })?;
         drop(rows);
         drop(pre);

@@ -166,7 +166,10 @@ pub fn run(args: &Args) -> Result<()> {
         pb.finish_and_clear();
         qs
     } else {
-        eng.q_points_with(&all, gust.as_ref())?
+        let pb = super::common::progress(total as u64, "Q(p)");
+        let qs = eng.q_points_each(&all, gust.as_ref(), || pb.inc(1))?;
+        pb.finish_and_clear();
+        qs
     };
     let points = all
         .iter()
@@ -194,10 +197,14 @@ pub fn run(args: &Args) -> Result<()> {
     );
     let (ntables, t_tables) = eng.table_record();
     let t_points = (t0.elapsed().as_secs_f64() - t_tables).max(0.0);
+    let (t_asm, t_solve) = eng.point_record();
     println!(
         "time: setup (mesh, modes, steady influence matrices) {setup:.2} s; {ntables} Kbar \
-         tables {t_tables:.2} s; the points (assembly, solve) {t_points:.2} s ({:.3} s per point)",
-        t_points / total.max(1) as f64
+         tables {t_tables:.2} s; the points {t_points:.2} s ({:.3} s per point: C(s) assembly \
+         {:.3} s, solve {:.3} s)",
+        t_points / total.max(1) as f64,
+        t_asm / total.max(1) as f64,
+        t_solve / total.max(1) as f64
     );
     if let Some((on_ray, rays, fan, direct)) = paths {
         println!(

@@ -154,7 +154,8 @@ fn steady_rows_is_the_signed_group_sum() {
 
 /// `RowTerms::add_to` (as dispatched: AVX2 + FMA here when the processor has them) and its
 /// baseline build add sign (Kbar_j C_0,j + nx dKbar_j/dxi C_p0,j) to each element, with Kbar
-/// in order and reversed (the equal-step path), as written out term by term.
+/// in order and reversed (the equal-step path), as written out term by term; with `assign`
+/// the same terms replace the elements.
 #[test]
 fn row_terms_match_the_formula() {
     let n = 13;
@@ -166,8 +167,9 @@ fn row_terms_match_the_formula() {
         .collect();
     let c0: Vec<f64> = (0..n).map(|j| (j as f64 * 0.37).sin()).collect();
     let cp0: Vec<f64> = (0..n).map(|j| (j as f64 * 0.73).cos()).collect();
-    for reversed in [false, true] {
+    for (reversed, assign) in [(false, false), (true, false), (false, true), (true, true)] {
         let terms = RowTerms {
+            assign,
             kb: &kb,
             reversed,
             c0: &c0,
@@ -180,10 +182,15 @@ fn row_terms_match_the_formula() {
         let start: Vec<C64> = (0..n).map(|j| C64::new(j as f64, 1.0)).collect();
         let (mut fast, mut base) = (start.clone(), start.clone());
         terms.add_to(&mut fast);
-        terms.add_to_body(&mut base);
+        if assign {
+            terms.add_to_body::<true>(&mut base);
+        } else {
+            terms.add_to_body::<false>(&mut base);
+        }
         for j in 0..n {
             let k = if reversed { kb[n - 1 - j] } else { kb[j] };
-            let want = start[j] - (k.k * c0[j] + k.dk_dxi * (0.6 * cp0[j]));
+            let before = if assign { C64::new(0.0, 0.0) } else { start[j] };
+            let want = before - (k.k * c0[j] + k.dk_dxi * (0.6 * cp0[j]));
             assert!((fast[j] - want).norm() < 1e-14, "{reversed} {j}");
             assert!((base[j] - want).norm() < 1e-14, "{reversed} {j}");
         }

@@ -108,7 +108,9 @@ pub struct FitFile {
     pub root_search: Option<RootSearch>,
     #[serde(default)]
     pub cost: f64,
-    #[serde(default)]
+    /// Wall seconds of the fit (printed by `splane fit`, never written: the same input gives
+    /// the same file on every run).
+    #[serde(default, skip_serializing)]
     pub time_s: f64,
     /// Optional flight condition, the FMU's default U and rho (`splane fmu`).
     #[serde(default, skip_serializing_if = "Option::is_none")]

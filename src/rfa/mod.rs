@@ -29,10 +29,9 @@
 //!                 "Qg", "Qg_fit": [[re, im]] x n, "error_g": [float] x n } ],  // gust fits only
 //!   "report": { "error_definition": str, "eps": float,
 //!               "fit": Stats, "holdout": Stats | null },
-//!   "convergence": { "iterations", "converged", "history": [J...], "time_s" } | null,
+//!   "convergence": { "iterations", "converged", "history": [J...] } | null,
 //!   "root_search": { "evaluations", "initial_roots", "initial_cost", "final_cost" } | null,
-//!   "cost": float,                             // weighted LS cost J at the solution
-//!   "time_s": float }
+//!   "cost": float }                            // weighted LS cost J at the solution
 //! Stats = { "rms", "max", "max_abs", "worst": { "i", "j", "row", "col", "max" },
 //!           "element_max": [[float]], "element_rms": [[float]], "npoints" }
 //! ```
@@ -72,5 +71,7 @@ pub struct Convergence {
     /// Weighted cost J = sum (w_k W_ij)^2 |Q_fit - Q|^2: [0] at the start, then after each
     /// iteration.
     pub history: Vec<f64>,
+    /// Wall seconds (printed by `splane fit`, never written: a file is the same on every run).
+    #[serde(default, skip_serializing)]
     pub time_s: f64,
 }

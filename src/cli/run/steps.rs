@@ -47,19 +47,23 @@ pub fn gaf_step(
     let total = rays.len() * n;
     let pb = crate::cli::common::progress(total as u64, "Q(p)");
     let t = std::time::Instant::now();
-    let mut points = vec![];
+    let mut ps = vec![];
     for (ir, phi) in rays.iter().enumerate() {
         let dir = C64::from_polar(1.0, f64::to_radians(*phi));
         // the imaginary axis includes p = 0 (needed for an exact steady fit)
         let k0 = if ir == 0 { 0 } else { 1 };
         for k in k0..n {
-            let p = dir * (args.pmax * k as f64 / (n - 1) as f64);
-            let q = eng.q_table(p, args.pmax)?;
-            points.push(GafPoint::from_matrix(p, &q));
-            pb.inc(1);
+            ps.push(dir * (args.pmax * k as f64 / (n - 1) as f64));
         }
     }
+    // one sequence: each ray through its table, each point seeded by its neighbours
+    let qs = eng.q_points_each(&ps, None, || pb.inc(1))?;
     pb.finish_and_clear();
+    let points: Vec<GafPoint> = ps
+        .iter()
+        .zip(&qs)
+        .map(|(&p, (q, _))| GafPoint::from_matrix(p, q))
+        .collect();
     let g = GafFile {
         case: case.name.clone(),
         mach: case.flow.mach,

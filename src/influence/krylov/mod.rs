@@ -19,32 +19,36 @@
 //! 20 iterations at p = -0.2 + 0.8i against 25 with C_0 alone, 37 against 49 at p = 2i, 9
 //! against 10 at p = 0.1i (the exponent scale 0.5, 0.8, 1.2 instead of 1 needed more).
 //!
-//! Flexible GMRES (Saad 1993; GMRES: Saad & Schultz 1986) runs the right-hand sides in
-//! lockstep, one Arnoldi process per column, so that every iteration reads C(s) once for all
-//! of them (`rows_times`, a row-parallel, cache-tiled product, two columns per pass) and
-//! applies C_0^-1 once to their 2 m real and imaginary parts. Right preconditioning keeps the
-//! monitored residual the true one, W - C X; the answer is accepted only after a final
-//! explicit residual W - C X in double precision meets 10 GMRES_TOL, otherwise the caller
-//! falls back to the LU (`None`).
+//! Block flexible GCR (`block`) minimises every column's residual over one search space
+//! shared by the right-hand sides: each pass reads C(s) once for the m new directions
+//! (`rows_times`, a row-parallel, cache-tiled product) and applies C_0^-1 once to their 2 m
+//! real and imaginary parts. A sequence of points (`GafEngine::q_points`) recycles: each
+//! point's space is seeded with the answers extrapolated from the points before and its
+//! directions are deflated by the previous point's space (`Recycle`). The monitored residual
+//! is the true one, W - C X, up to rounding; the answer is accepted only after an explicit
+//! residual W - C X in double precision meets 10 GMRES_TOL, otherwise the caller falls back
+//! to the LU (`None`).
 //!
 //! Which solver serves a point is a fixed rule of N, the number of right-hand sides m and |p|
-//! (`policy::choose`), never of timings: the same input gives the same bits on every run, and
-//! the answer of a point does not depend on the points solved before it. The rule's constants
+//! (`policy::choose`), never of timings: the same input gives the same bits on every run. A
+//! point solved alone (`GafEngine::q`, the root finders) depends on no other point; a point
+//! of a `q_points` sequence depends on the set of points (within GMRES_TOL), which is solved
+//! in an order fixed by the points' values. The rule's constants
 //! (the cost of an iteration against the LU's, and the iterations a point takes) were measured
 //! once and are written down with the measurements in docs/solver.md. `--solver lu|gmres`
 //! overrides it; the answers of the two agree to about GMRES_TOL.
 //!
 //! Files: `policy` (the rule and the engine's solver state), `preconditioner` (M^-1),
-//! `product` (C(s) X), `fgmres` (the iteration).
+//! `product` (C(s) X), `block` (the iteration and the recycling).
 
-mod fgmres;
+mod block;
 mod policy;
 mod preconditioner;
 mod product;
 #[cfg(test)]
 mod tests;
 
-pub use fgmres::gmres_rows;
+pub use block::{block_rows, BlockSolve, Recycle, Space};
 pub use policy::{
     choose, expected_iterations, iteration_budget, Choice, Iterative, Record, Solver, GMRES_MIN_N,
 };

@@ -14,7 +14,7 @@
 
 use faer::Mat;
 
-use super::fgmres::gmres_rows;
+use super::block::{block_rows, Recycle};
 use super::preconditioner::SteadyPreconditioner;
 use super::GMRES_MAX_ITER;
 use crate::error::{input, Result};
@@ -156,8 +156,10 @@ pub struct Iterative {
 }
 
 impl Iterative {
-    /// X of C X = W (C row-major at s_bar, |p| = `p_abs`) by GMRES, or None where the caller
-    /// solves by the LU: `choose` picks the LU, C_0 has no preconditioner, or GMRES runs out.
+    /// X of C X = W (C row-major at s_bar, |p| = `p_abs`) by the iterative solver, or None
+    /// where the caller solves by the LU: `choose` picks the LU, C_0 has no preconditioner,
+    /// or the iteration runs out. With `rec` (a sequence of points) the solve is seeded and
+    /// deflated from the points before (`block`); the caller keeps the answer in it.
     pub fn solve(
         &self,
         aic: &SteadyAic,
@@ -165,6 +167,7 @@ impl Iterative {
         p_abs: f64,
         rows: &[C64],
         w: &Mat<C64>,
+        rec: Option<&mut Recycle>,
     ) -> Option<Mat<C64>> {
         let (n, m) = (w.nrows(), w.ncols());
         let cap = match choose(self.solver(), n, m, p_abs) {
@@ -178,10 +181,21 @@ impl Iterative {
             self.lock_record().lu += 1;
             return None;
         };
-        let (x, its) = gmres_rows(rows, n, w, pre, sbar, cap);
+        let (seeds, previous) = match &rec {
+            Some(r) => (r.seeds(sbar, m), r.space()),
+            None => (Vec::new(), None),
+        };
+        let solve = block_rows(rows, n, w, pre, sbar, cap, &seeds, previous);
+        let (x, its) = (solve.x, solve.passes);
+        if let (Some(r), Some(x)) = (rec, &x) {
+            r.keep(sbar, x, Some(solve.space));
+        }
         if std::env::var("SPLANE_DEBUG").is_ok() {
             let how = if x.is_some() { "converged" } else { "ran out" };
-            eprintln!("GMRES N {n} m {m} |p| {p_abs:.4}: {its} iterations ({how}, cap {cap})");
+            let seeded = if seeds.is_empty() { "" } else { ", seeded" };
+            eprintln!(
+                "GMRES N {n} m {m} |p| {p_abs:.4}: {its} iterations ({how}, cap {cap}{seeded})"
+            );
         }
         let mut r = self.lock_record();
         if x.is_some() {

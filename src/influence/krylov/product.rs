@@ -1,53 +1,38 @@
-//! The product C(s) X of GMRES: a row-parallel, cache-tiled complex matrix-vector product for
-//! several columns at once, with AVX-512 / AVX2 builds of the inner sums chosen at run time.
+//! The product C(s) X of the iterative solve: a row-parallel, cache-tiled complex
+//! matrix-vector product for several columns at once, with an AVX2 + FMA build of the inner
+//! sums chosen at run time.
+//!
+//! Why this layout: with a handful of columns the product is bound by arithmetic, not by
+//! reading C(s) (at N = 4000 one column costs about 8 ms, each further one about 2), so the
+//! inner sums must keep the multiply-add units busy. A group of GROUP rows is read in tiles
+//! that stay in the first-level cache while every column passes over them; the columns are
+//! read in their natural interleaved (re, im) layout, 16 N bytes each, so that all of them
+//! stay in the second-level cache, and the swapped (im, re) copy a complex product needs is
+//! made in registers. Every y_ij is summed by one thread in a fixed order: the same bits on
+//! every run, whatever the number of threads.
 use rayon::prelude::*;
 
 use crate::C64;
 
-/// dot products of the row's (re, im) sequence with the column's values duplicated,
-/// ((xr, xr), (xi, xi)): sum a_k x_k = (sum ar xr - ai xi, sum ai xr + ar xi), from the even
-/// and odd lanes (`block_product`).
+/// Rows whose tiles are read together (4 x 2 accumulators and three working registers fit
+/// AVX2's sixteen).
+const GROUP: usize = 4;
+/// Reals per tile of a row: GROUP tiles (16 KB) stay in the first-level cache.
+const TILE: usize = 512;
+
+/// Lane sums of one (row, column): p over a_t x_t and q over a_t swap(x)_t, lanes
+/// (even, odd, even, odd) of t (`finish`).
+type Acc = [[f64; 4]; 2];
+
+/// y_j = C x_j for every column x_j, C row-major N x N (`a`, row = receiver).
 pub fn rows_times(a: &[C64], n: usize, x: &[Vec<C64>]) -> Vec<Vec<C64>> {
     rows_times_with(Kernel::detect(), a, n, x)
 }
 
-/// `rows_times` with the given build of the inner sums (tests compare the three).
-pub(super) fn rows_times_with(
-    kernel: Kernel,
-    a: &[C64],
-    n: usize,
-    x: &[Vec<C64>],
-) -> Vec<Vec<C64>> {
-    let dup = |f: fn(&C64) -> f64| -> Vec<Vec<f64>> {
-        x.iter()
-            .map(|c| c.iter().flat_map(|z| [f(z), f(z)]).collect())
-            .collect()
-    };
-    let (xr, xi) = (dup(|z| z.re), dup(|z| z.im));
-    let flat: &[f64] = bytemuck::cast_slice(a);
-    block_product(kernel, flat, 2 * n, &xr, &xi, |p, q| {
-        let even = |v: &[f64; LANES]| v.iter().step_by(2).sum::<f64>();
-        let odd = |v: &[f64; LANES]| v.iter().skip(1).step_by(2).sum::<f64>();
-        // p lanes: (ar xr, ai xr), q lanes: (ar xi, ai xi)
-        C64::new(even(p) - odd(q), odd(p) + even(q))
-    })
-}
-
-/// Accumulator width of `block_product`: a multiple of every SIMD width used. A lane holds
-/// sums over entries t of its own parity (`finish` tells real from imaginary parts by it).
-const LANES: usize = 8;
-/// Rows per parallel task and row entries per tile: a tile of ROWS rows and the columns'
-/// matching pieces (2 x 8 KB each) stay in cache while every column uses them, so each row
-/// comes from memory once.
-const ROWS: usize = 16;
-const TILE: usize = 1024;
-
-/// Which build of the inner sums (`dots`) runs.
+/// Which build of the inner sums (`group_tile`) runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Kernel {
-    /// AVX-512F: GROUP rows x PAIR columns per pass, 8-wide
-    Avx512,
-    /// AVX2 + FMA: GROUP rows x 1 column per pass, 4-wide
+    /// AVX2 + FMA intrinsics, 4-wide
     Avx2,
     /// the baseline target's plain body
     Plain,
@@ -55,9 +40,7 @@ pub(super) enum Kernel {
 
 impl Kernel {
     fn detect() -> Kernel {
-        if crate::simd::avx512() {
-            Kernel::Avx512
-        } else if crate::simd::avx2_fma() {
+        if crate::simd::avx2_fma() {
             Kernel::Avx2
         } else {
             Kernel::Plain
@@ -65,213 +48,127 @@ impl Kernel {
     }
 }
 
-/// For every row i of the row-major matrix `a` (rows of length `len`) and every column j:
-/// the lane-wise sums p = sum_t a_it u_jt and q = sum_t a_it v_jt (`LANES`), combined into y_ij
-/// by `finish`; returned as columns. Parallel over rows, tiled for the cache; the inner sums
-/// take GROUP rows and PAIR columns at a time (`dots`).
-fn block_product(
+/// `rows_times` with the given build of the inner sums (tests compare the two).
+pub(super) fn rows_times_with(
     kernel: Kernel,
-    a: &[f64],
-    len: usize,
-    u: &[Vec<f64>],
-    v: &[Vec<f64>],
-    finish: impl Fn(&[f64; LANES], &[f64; LANES]) -> C64 + Sync,
+    a: &[C64],
+    n: usize,
+    x: &[Vec<C64>],
 ) -> Vec<Vec<C64>> {
-    let m = u.len();
-    let nrows = a.len().checked_div(len).unwrap_or(0);
-    let mut y = vec![C64::new(0.0, 0.0); nrows * m];
-    if m == 0 || nrows == 0 {
+    let m = x.len();
+    if m == 0 || n == 0 || a.len() != n * n || x.iter().any(|c| c.len() != n) {
         return vec![vec![]; m];
     }
-    y.par_chunks_mut(ROWS * m).enumerate().for_each(|(ci, yc)| {
-        let r0 = ci * ROWS;
-        let nr = yc.len() / m;
-        let mut acc = vec![[0.0f64; LANES]; 2 * nr * m];
-        for t0 in (0..len).step_by(TILE) {
-            let t1 = (t0 + TILE).min(len);
-            // GROUP rows at a time: each column piece loaded once for all of them
-            for g0 in (0..nr).step_by(GROUP) {
-                let rows: [&[f64]; GROUP] = std::array::from_fn(|r| {
-                    let i = (r0 + (g0 + r).min(nr - 1)) * len;
-                    &a[i + t0..i + t1]
-                });
-                // PAIR columns at a time: each row piece loaded once for both (an odd last
-                // column alone)
-                let mut add = |j0: usize, sums: &[Sums]| {
-                    for (c, per) in sums.iter().enumerate() {
-                        for (r, (p, q)) in per.iter().enumerate().take(nr - g0) {
-                            let k = 2 * ((g0 + r) * m + j0 + c);
-                            acc[k].iter_mut().zip(p).for_each(|(a, b)| *a += b);
-                            acc[k + 1].iter_mut().zip(q).for_each(|(a, b)| *a += b);
-                        }
-                    }
-                };
-                for j0 in (0..m).step_by(PAIR) {
-                    if m - j0 >= PAIR {
-                        let uc: [&[f64]; PAIR] = std::array::from_fn(|c| &u[j0 + c][t0..t1]);
-                        let vc: [&[f64]; PAIR] = std::array::from_fn(|c| &v[j0 + c][t0..t1]);
-                        add(j0, &dots(kernel, &rows, &uc, &vc));
-                    } else {
-                        let (uc, vc) = ([&u[j0][t0..t1]], [&v[j0][t0..t1]]);
-                        add(j0, &dots(kernel, &rows, &uc, &vc));
-                    }
+    let flat: &[f64] = bytemuck::cast_slice(a);
+    let cols: Vec<&[f64]> = x.iter().map(|c| bytemuck::cast_slice(c)).collect();
+    let len = 2 * n;
+    let mut y = vec![C64::new(0.0, 0.0); n * m];
+    y.par_chunks_mut(GROUP * m)
+        .enumerate()
+        .for_each(|(gi, yc)| {
+            let r0 = gi * GROUP;
+            let nr = yc.len() / m;
+            // a short last group repeats its last row (its sums are not stored)
+            let rows: [&[f64]; GROUP] = std::array::from_fn(|r| {
+                let i = (r0 + r.min(nr - 1)) * len;
+                &flat[i..i + len]
+            });
+            let mut acc: Vec<[Acc; GROUP]> = vec![[[[0.0; 4]; 2]; GROUP]; m];
+            for t0 in (0..len).step_by(TILE) {
+                let t1 = (t0 + TILE).min(len);
+                let tile: [&[f64]; GROUP] = std::array::from_fn(|r| &rows[r][t0..t1]);
+                for (acc_j, col) in acc.iter_mut().zip(&cols) {
+                    group_tile(kernel, &tile, &col[t0..t1], acc_j);
                 }
             }
-        }
-        for (k, out) in yc.iter_mut().enumerate() {
-            *out = finish(&acc[2 * k], &acc[2 * k + 1]);
-        }
-    });
+            for (r, out) in yc.chunks_mut(m).enumerate() {
+                for (o, acc_j) in out.iter_mut().zip(&acc) {
+                    *o = finish(&acc_j[r]);
+                }
+            }
+        });
     (0..m)
-        .map(|j| (0..nrows).map(|i| y[i * m + j]).collect())
+        .map(|j| (0..n).map(|i| y[i * m + j]).collect())
         .collect()
 }
 
-/// Rows and columns handled together by `dots`.
-const GROUP: usize = 4;
-const PAIR: usize = 2;
+/// sum a_t x_t = (sum ar xr - ai xi, sum ar xi + ai xr): the real part from the even lanes of
+/// p minus its odd lanes, the imaginary part from all lanes of q.
+fn finish(acc: &Acc) -> C64 {
+    let (p, q) = (acc[0], acc[1]);
+    C64::new(p[0] - p[1] + p[2] - p[3], q.iter().sum())
+}
 
-/// Lane sums of one column: per row of the group, (p, q).
-type Sums = [([f64; LANES], [f64; LANES]); GROUP];
-
-/// Per column c of the P (PAIR or 1) and row r of the group: p = sum_t a_rt u_ct and q = sum_t
-/// a_rt v_ct lane-wise (one tile of `block_product`; all slices of one length).
+/// Add one tile of GROUP rows times one column to the rows' accumulators (all slices of
+/// one even length: whole complex numbers).
 #[inline]
-fn dots<const P: usize>(
-    kernel: Kernel,
-    a: &[&[f64]; GROUP],
-    u: &[&[f64]; P],
-    v: &[&[f64]; P],
-) -> [Sums; P] {
-    assert!(a.iter().chain(u).chain(v).all(|x| x.len() == u[0].len()));
+fn group_tile(kernel: Kernel, rows: &[&[f64]; GROUP], x: &[f64], acc: &mut [Acc; GROUP]) {
+    assert!(rows.iter().all(|r| r.len() == x.len()) && x.len().is_multiple_of(2));
     match kernel {
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Kernel::detect` chose it, so the processor has AVX-512F; lengths asserted
-        Kernel::Avx512 if crate::simd::avx512() => unsafe { dots_avx512(a, u, v) },
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: as above, AVX2 and FMA
-        Kernel::Avx2 if crate::simd::avx2_fma() => {
-            std::array::from_fn(|c| unsafe { dots_avx2(a, u[c], v[c]) })
-        }
-        _ => std::array::from_fn(|c| dots_plain(a, u[c], v[c])),
+        // SAFETY: `Kernel::detect` chose it, so the processor has AVX2 and FMA; lengths
+        // asserted
+        Kernel::Avx2 if crate::simd::avx2_fma() => unsafe { group_tile_avx2(rows, x, acc) },
+        _ => group_tile_plain(rows, x, acc),
     }
 }
 
-/// `dots` with AVX-512F intrinsics: the 2 P GROUP accumulators (16 of the 32 registers for a
-/// pair) are named vectors, so every row load feeds 2 P multiply-adds and every column load
-/// GROUP. (A generic body over `[f64; LANES]` arrays, returned through memory, kept its
-/// accumulators there: a store after every multiply-add, half the speed.) The last len %
-/// LANES entries go into lanes 0.. (tiles start at multiples of LANES).
+/// `group_tile` with AVX2 and FMA intrinsics: the 2 GROUP accumulators stay in registers over
+/// the tile; each column load is swapped in-lane once and feeds 2 GROUP multiply-adds.
 ///
 /// # Safety
-/// The processor has AVX-512F, and every slice has the length of `u[0]`.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn dots_avx512<const P: usize>(
-    a: &[&[f64]; GROUP],
-    u: &[&[f64]; P],
-    v: &[&[f64]; P],
-) -> [Sums; P] {
-    use std::arch::x86_64::*;
-    let len = u[0].len();
-    let full = len - len % LANES;
-    // per row and column: the u and v accumulators
-    let mut acc_u = [[_mm512_setzero_pd(); P]; GROUP];
-    let mut acc_v = [[_mm512_setzero_pd(); P]; GROUP];
-    for o in (0..full).step_by(LANES) {
-        // SAFETY: o + LANES <= len for every slice (the caller's contract)
-        unsafe {
-            let cu: [__m512d; P] = std::array::from_fn(|c| _mm512_loadu_pd(u[c].as_ptr().add(o)));
-            let cv: [__m512d; P] = std::array::from_fn(|c| _mm512_loadu_pd(v[c].as_ptr().add(o)));
-            for (r, row) in a.iter().enumerate() {
-                let at = _mm512_loadu_pd(row.as_ptr().add(o));
-                for c in 0..P {
-                    acc_u[r][c] = _mm512_fmadd_pd(at, cu[c], acc_u[r][c]);
-                    acc_v[r][c] = _mm512_fmadd_pd(at, cv[c], acc_v[r][c]);
-                }
-            }
-        }
-    }
-    // stored by constant-bound loops (unrolled, so the accumulators stay in registers above)
-    let mut out = [[([0.0; LANES], [0.0; LANES]); GROUP]; P];
-    for r in 0..GROUP {
-        for c in 0..P {
-            // SAFETY: each target holds LANES f64
-            unsafe {
-                _mm512_storeu_pd(out[c][r].0.as_mut_ptr(), acc_u[r][c]);
-                _mm512_storeu_pd(out[c][r].1.as_mut_ptr(), acc_v[r][c]);
-            }
-        }
-    }
-    for (c, sums) in out.iter_mut().enumerate() {
-        for (r, s) in sums.iter_mut().enumerate() {
-            tail(s, a[r], u[c], v[c], full);
-        }
-    }
-    out
-}
-
-/// `dots` for one column with AVX2 and FMA intrinsics, 4-wide (lanes 4.. stay 0): 2 GROUP
-/// accumulators and the column's two vectors fit AVX2's 16 registers.
-///
-/// # Safety
-/// The processor has AVX2 and FMA, and every slice has the length of `u`.
+/// The processor has AVX2 and FMA, and every slice has the length of `x`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn dots_avx2(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
+unsafe fn group_tile_avx2(rows: &[&[f64]; GROUP], x: &[f64], acc: &mut [Acc; GROUP]) {
     use std::arch::x86_64::*;
-    const W: usize = 4;
-    let len = u.len();
-    let full = len - len % W;
-    let mut acc = [[_mm256_setzero_pd(); 2]; GROUP];
-    for o in (0..full).step_by(W) {
-        // SAFETY: o + W <= len for every slice (the caller's contract)
-        unsafe {
-            let (ut, vt) = (
-                _mm256_loadu_pd(u.as_ptr().add(o)),
-                _mm256_loadu_pd(v.as_ptr().add(o)),
-            );
-            for (r, row) in a.iter().enumerate() {
-                let at = _mm256_loadu_pd(row.as_ptr().add(o));
-                acc[r][0] = _mm256_fmadd_pd(at, ut, acc[r][0]);
-                acc[r][1] = _mm256_fmadd_pd(at, vt, acc[r][1]);
+    let len = x.len();
+    let full = len - len % 4;
+    // SAFETY (all loads and stores): o + 4 <= full <= len for every slice; each accumulator
+    // holds 4 f64
+    unsafe {
+        let mut p: [__m256d; GROUP] = std::array::from_fn(|r| _mm256_loadu_pd(acc[r][0].as_ptr()));
+        let mut q: [__m256d; GROUP] = std::array::from_fn(|r| _mm256_loadu_pd(acc[r][1].as_ptr()));
+        for o in (0..full).step_by(4) {
+            let xv = _mm256_loadu_pd(x.as_ptr().add(o));
+            let xs = _mm256_permute_pd(xv, 0b0101);
+            for r in 0..GROUP {
+                let at = _mm256_loadu_pd(rows[r].as_ptr().add(o));
+                p[r] = _mm256_fmadd_pd(at, xv, p[r]);
+                q[r] = _mm256_fmadd_pd(at, xs, q[r]);
+            }
+        }
+        for r in 0..GROUP {
+            _mm256_storeu_pd(acc[r][0].as_mut_ptr(), p[r]);
+            _mm256_storeu_pd(acc[r][1].as_mut_ptr(), q[r]);
+        }
+    }
+    tail(rows, x, acc, full);
+}
+
+/// `group_tile` in plain code (the baseline target), the same lanes as the AVX2 build.
+fn group_tile_plain(rows: &[&[f64]; GROUP], x: &[f64], acc: &mut [Acc; GROUP]) {
+    let full = x.len() - x.len() % 4;
+    for (row, a) in rows.iter().zip(acc.iter_mut()) {
+        for o in (0..full).step_by(4) {
+            for l in 0..4 {
+                a[0][l] += row[o + l] * x[o + l];
+                a[1][l] += row[o + l] * x[o + (l ^ 1)];
             }
         }
     }
-    let mut out = [([0.0; LANES], [0.0; LANES]); GROUP];
-    for r in 0..GROUP {
-        // SAFETY: each target holds LANES >= W f64
-        unsafe {
-            _mm256_storeu_pd(out[r].0.as_mut_ptr(), acc[r][0]);
-            _mm256_storeu_pd(out[r].1.as_mut_ptr(), acc[r][1]);
-        }
-    }
-    for (r, s) in out.iter_mut().enumerate() {
-        tail(s, a[r], u, v, full);
-    }
-    out
+    tail(rows, x, acc, full);
 }
 
-/// `dots` for one column in plain code (the baseline target).
-fn dots_plain(a: &[&[f64]; GROUP], u: &[f64], v: &[f64]) -> Sums {
-    let len = u.len();
-    let full = len - len % LANES;
-    std::array::from_fn(|r| {
-        let mut s = ([0.0; LANES], [0.0; LANES]);
-        for (t, ((x, y), z)) in a[r][..full].iter().zip(u).zip(v).enumerate() {
-            s.0[t % LANES] += x * y;
-            s.1[t % LANES] += x * z;
-        }
-        tail(&mut s, a[r], u, v, full);
-        s
-    })
-}
-
-/// Entries t >= full of one row and column into lanes t - full (full is even).
+/// The last complex entry of a tile whose length is 2 mod 4, into lanes 0 and 1.
 #[inline(always)]
-fn tail(s: &mut ([f64; LANES], [f64; LANES]), row: &[f64], u: &[f64], v: &[f64], full: usize) {
-    for t in full..u.len() {
-        s.0[t - full] += row[t] * u[t];
-        s.1[t - full] += row[t] * v[t];
+fn tail(rows: &[&[f64]; GROUP], x: &[f64], acc: &mut [Acc; GROUP], full: usize) {
+    if full < x.len() {
+        for (row, a) in rows.iter().zip(acc.iter_mut()) {
+            for l in 0..2 {
+                a[0][l] += row[full + l] * x[full + l];
+                a[1][l] += row[full + l] * x[full + (l ^ 1)];
+            }
+        }
     }
 }

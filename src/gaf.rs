@@ -714,8 +714,9 @@ impl GafEngine {
     /// evaluations (`table_pays`) takes that table. The points of the other rays (scattered
     /// points of a root-locus or fit grid) share the fan of `q_fan` when its tables (the
     /// distinct nodes of their stencils, all at the size of the largest of their |p|) cost
-    /// less than their direct evaluations, else go directly, as p = 0 does; a ray of several
-    /// points whose stencil needs only the fan's nodes joins the fan. The ray tables are built
+    /// less than their direct evaluations, else go directly, as p = 0 does. A ray of several
+    /// points keeps its own table even where the fan's tables would serve it: the ray table is
+    /// the more accurate (off the axis 2-5 times, docs/solver.md). The ray tables are built
     /// before the fan's, every table at a size fixed by the point set, and the points are
     /// solved as one sequence in an order fixed by their values (`solve_order`), each seeded
     /// by the ones before (`krylov::Recycle`), so that each answer depends only on the set of
@@ -780,8 +781,7 @@ impl GafEngine {
     /// `kernel_pairs` per point): its own table or direct evaluation. Points alone on their ray
     /// (a scattered root-locus or fit grid) may instead share the fan: it takes them all when
     /// its tables, the distinct nodes of their stencils at the size of the largest of their
-    /// |p|, cost fewer evaluations than those points' own options together, and with them the
-    /// rays whose stencils need no other node.
+    /// |p|, cost fewer evaluations than those points' own options together.
     fn plan_points(&self, points: &[C64]) -> PointPlan {
         let mut groups: Vec<(f64, f64, usize)> = vec![];
         for p in points.iter().filter(|p| p.norm() > 0.0) {
@@ -830,21 +830,9 @@ impl GafEngine {
             .collect();
         nodes.sort_unstable();
         nodes.dedup();
-        // rays of several points whose stencils need only those nodes join the fan: their own
-        // tables would be built besides the fan's for nothing (points that share a ray only
-        // to the digits they were given, say)
-        let joins = |g: &(f64, f64, usize)| {
-            g.2 > 1
-                && self
-                    .fan_stencil(g.0)
-                    .is_some_and(|(ks, _)| ks.iter().all(|k| nodes.binary_search(k).is_ok()))
-        };
-        let joining: Vec<&(f64, f64, usize)> = groups.iter().filter(|g| joins(g)).collect();
-        let cost_now = cost_now + joining.iter().map(|g| own(g).1).sum::<f64>();
         let smax = alone
             .iter()
             .map(|&k| points[k].norm())
-            .chain(joining.iter().map(|g| g.1))
             .fold(FAN_MIN_P, f64::max)
             / self.b();
         let pays =
@@ -852,11 +840,6 @@ impl GafEngine {
         if pays {
             for &k in &alone {
                 paths[k] = PointPath::Fan;
-            }
-            for (k, p) in points.iter().enumerate() {
-                if ray(p).is_some_and(joins) {
-                    paths[k] = PointPath::Fan;
-                }
             }
         }
         PointPlan {

@@ -176,10 +176,10 @@ fn isolated_points_take_the_table_path() {
 
 /// Scattered off-axis points, each alone on its ray, share the fan of ray tables when its
 /// tables cost less than one table per point (ten points over 3 degrees of arg p at |p| = 0.6:
-/// six fan tables instead of ten), and so do the two points of a ray whose stencil needs only
-/// those six tables (arg p = 101.3 degrees: its own table would be a seventh): each equals the
-/// direct kernel to 1e-5 of max |Q| (the tables' and the arg interpolation's error, above
-/// 1e-9), and the points given in reverse order give the same bits.
+/// six fan tables instead of ten), while the two points of one ray among them (arg p = 101.3
+/// degrees) keep their own, more accurate, table: each equals the direct kernel to 1e-5 of
+/// max |Q| (the tables' and the arg interpolation's error, above 1e-9), and the points given
+/// in reverse order give the same bits.
 #[test]
 fn scattered_points_share_the_fan() {
     let dir = scratch("fan");
@@ -205,8 +205,9 @@ fn scattered_points_share_the_fan() {
     };
     let forward: Vec<&String> = pts.iter().collect();
     let (stdout, fan) = run("fan.json", &forward, &[]);
-    assert!(stdout.contains("12 by the fan of ray tables"), "{stdout}");
-    assert!(stdout.contains("6 Kbar tables"), "{stdout}");
+    assert!(stdout.contains("10 by the fan of ray tables"), "{stdout}");
+    assert!(stdout.contains("2 points on 1 ray tables"), "{stdout}");
+    assert!(stdout.contains("7 Kbar tables"), "{stdout}");
     let backward: Vec<&String> = pts.iter().rev().collect();
     let (_, rev) = run("rev.json", &backward, &[]);
     for (k, a) in fan.points.iter().enumerate() {

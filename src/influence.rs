@@ -248,10 +248,11 @@ impl SteadyAic {
         let n = self.n;
         let zero = C64::new(0.0, 0.0);
         let (x0, x1, ximax) = self.pair_ranges();
+        // every pair inside the table(s): interpolate without per-pair checks
+        let covered = sbar != zero && factor.covers((x0, x1), ximax, sbar);
         // the strip-block path writes every entry with its first image group (`strip_rows`),
         // so a used buffer need not be zeroed first (a pass over 16 N^2 bytes)
-        let strip_path =
-            sbar != zero && !self.strips.is_empty() && factor.covers((x0, x1), ximax, sbar);
+        let strip_path = covered && !self.strips.is_empty();
         let mut rows = if buf.len() == n * n && n > 0 {
             let mut buf = buf;
             if !strip_path {
@@ -269,8 +270,7 @@ impl SteadyAic {
             }
             return Ok(rows);
         }
-        // every pair inside the table(s): interpolate without per-pair checks
-        if factor.covers((x0, x1), ximax, sbar) {
+        if covered {
             let a = factor.moduli(sbar);
             if self.strips.is_empty() {
                 rows.par_chunks_mut(n)

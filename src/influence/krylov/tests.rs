@@ -30,19 +30,24 @@ fn engine(file: &str, mach: Option<f64>) -> GafEngine {
     engine_from(&v.to_string(), file)
 }
 
-/// The tiled, vectorized block product against the plain sum, by each build of the inner
-/// sums this processor can run (AVX-512, AVX2, plain), on sizes that are not multiples of
-/// the lanes, the tile, the row groups or the column pairs (n = 603: rows of 1206 reals,
-/// two tiles, the second with a tail of 6; 1, 2 and 3 columns).
-#[test]
-fn rows_times_matches_plain_product() {
-    let mut seed = 1u64;
-    let mut next = || {
+/// Uniform numbers in [-0.5, 0.5) from a 64-bit linear congruential generator: the same
+/// test matrices on every run.
+fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
         seed = seed
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    }
+}
+
+/// The tiled, vectorized block product against the plain sum, by each build of the inner
+/// sums this processor can run (AVX2, plain), on sizes that are not multiples of the lanes,
+/// the tile, the row groups or the column pairs (n = 603: rows of 1206 reals, two tiles, the
+/// second with a tail of 6; 1, 2 and 3 columns).
+#[test]
+fn rows_times_matches_plain_product() {
+    let mut next = uniform(1);
     let mut kernels = vec![Kernel::Plain];
     if crate::simd::avx2_fma() {
         kernels.push(Kernel::Avx2);
@@ -210,17 +215,13 @@ fn seeds_extrapolate_the_kept_answers() {
 }
 
 /// The preconditioner's product with the single-precision inverse (`inv_times`, the plain
-/// build and the AVX2 one when the processor has it) against the sum in double precision, on sizes off the tile, the row group and the
-/// 8 lanes (n = 1037: two tiles, the second with a tail of 5; 2 and 6 columns).
+/// build and the AVX2 one when the processor has it) against the sum in double precision, on
+/// sizes off the tile, the row group and the 8 lanes (n = 1037: two tiles, the second with a
+/// tail of 5; 2 and 6 columns).
 #[test]
 fn inverse_product_matches_plain_sum() {
-    let mut seed = 7u64;
-    let mut next = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) as f32
-    };
+    let mut uniform = uniform(7);
+    let mut next = || uniform() as f32;
     for (n, m) in [(1037, 2), (1037, 6), (5, 2)] {
         let a: Vec<f32> = (0..n * n).map(|_| next()).collect();
         let b: Vec<Vec<f32>> = (0..m).map(|_| (0..n).map(|_| next()).collect()).collect();
